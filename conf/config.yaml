@@ -1,0 +1,25 @@
+# Composed by Hydra for every stage (`python -m stages.<name> key=value ...`) and by DVC into
+# params.yaml (`dvc exp run -S key=value`). Config groups: dataset, curation, body_model, parallel.
+defaults:
+  - catalog: data_catalog     # the data catalog, as `catalog`
+  - dataset: synthetic        # which sources to ingest: synthetic | shared
+  - curation: default
+  - body_model: anny          # anny | smplx
+  - parallel: local           # local (dask LocalCluster) | inprocess
+  - _self_
+  - override hydra/job_logging: stdout
+
+# The source a stage invocation works on (set by dvc.yaml: +source=<name>).
+source: null
+
+ingest:
+  target_fps: 30.0          # every clip is resampled to this rate
+  min_fps: 10.0             # source rates outside [min_fps, max_fps] are rejected
+  max_fps: 1000.0
+  clips_per_shard: 8
+  skeleton_map_dirs: [conf/skeletons]   # add your own dialect maps here (YAML, no code)
+
+hydra:
+  run:
+    dir: .
+  output_subdir: null

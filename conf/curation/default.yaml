@@ -1,0 +1,22 @@
+# Physics-aware curation (PHUMA 4.1.2, Table 7): pipeline.curation.curate.CurationConfig.
+filter:                    # zero-phase Butterworth low-pass at the clip rate (30 Hz)
+  root_cutoff_hz: 3.0      # root translation
+  pose_cutoff_hz: 6.0      # global orientation and body pose
+  order: 4
+  min_frames: 15           # shorter clips are not filtered
+ground_band: 0.025         # majority-vote band (m)
+contact:
+  band: 0.025              # graded score: fraction of region points within +-band of the ground
+  min_score: 0.5           # label: score >= min_score ...
+  height_tolerance: 0.01   # ... and the region's lowest point within 1 cm of the ground
+chunking:
+  seconds: 4.0
+  overlap_s: 0.5
+  min_s: 1.0               # tails shorter than this are merged into the previous chunk
+thresholds:
+  root_jerk_max: 50.0      # m/s^3, mean over the chunk
+  foot_contact_min: 0.6    # mean over frames of the max region score
+  pelvis_height_min: 0.6   # m
+  pelvis_height_max: 1.5   # m
+  pelvis_bos_max: 0.06     # m, mean distance to the base of support
+  spine1_bos_max: 0.11     # m

@@ -1,0 +1,99 @@
+# Data catalog: the single source of truth for every dataset the pipeline reads or writes.
+#
+# Each entry: path (relative to the repository root), format, schema and schema version for
+# tables, licence, and for sources the reader and its options. Paths may use the roots below and
+# environment variables (OmegaConf interpolation, e.g. ${oc.env:PHUMA_SHARED,../shared}); stages
+# take every path from here. Tables are hive-partitioned: <path>/source=<name>/part-NNNNN.parquet.
+#
+# Hydra composes this file into the config as `catalog` (conf/catalog/data_catalog.yaml is a
+# link to it), so `python -m stages.<stage> catalog.roots.shared=/my/data` works too.
+roots:
+  shared: ${oc.env:PHUMA_SHARED,../shared}
+  data: data
+  metrics: metrics
+
+datasets:
+  # ---------------------------------------------------------------- sources (inputs)
+  synthetic:
+    description: Procedural human motions with ground truth (the embedded default data).
+    path: pipeline/synthetic            # the generator is the data
+    format: procedural
+    license: Apache-2.0 (this project)
+    read: {reader: synthetic}
+  cmu_bvh:
+    description: CMU mocap BVH conversions (3dsMax- and MotionBuilder-friendly joint names).
+    path: ${...roots.shared}/motions/cmu_bvh
+    format: bvh
+    license: CMU Graphics Lab Motion Capture Database terms (research and products; no resale)
+    read: {reader: bvh, skeleton_map: auto}
+  cmu_asfamc:
+    description: CMU mocap in the original Acclaim ASF/AMC format (120 Hz).
+    path: ${...roots.shared}/motions/cmu_asfamc
+    format: asf_amc
+    license: CMU Graphics Lab Motion Capture Database terms (research and products; no resale)
+    read: {reader: asf_amc, skeleton_map: auto, fps: 120}
+  phuma_smplx:
+    description: SMPL-X parameters in the PHUMA layout (N, 69), Y-up, 30 fps.
+    path: ${...roots.shared}/motions/phuma_smplx
+    format: smplx_params
+    license: research use only (motion derived from a research dataset)
+    read: {reader: smpl_params, fps: 30}
+  humanml3d:
+    description: HumanML3D SMPL joint positions (T, 22, 3), Y-up, 20 fps.
+    path: ${...roots.shared}/motions/humanml3d
+    format: joint_array
+    license: research use only (AMASS-derived)
+    read: {reader: joint_array, skeleton_map: smpl22, fps: 20}
+  holosoma_climb:
+    description: holosoma climbing mocap (T, 53, 3), Z-up, 120 Hz (inferred).
+    path: ${...roots.shared}/motions/holosoma_climb
+    format: joint_array
+    license: Apache-2.0 (holosoma-retargeting 0.1.0)
+    read: {reader: joint_array, skeleton_map: holosoma_mocap, fps: 120}
+
+  # ---------------------------------------------------------------- pipeline tables (outputs)
+  human_motion:
+    description: Canonical human motion, one row per clip (ingest output).
+    path: ${...roots.data}/human_motion
+    format: parquet
+    schema: human_motion
+    schema_version: 1
+    license: inherits the source's
+  ingest_rejects:
+    description: Input files the ingest stage rejected, with the reason.
+    path: ${...roots.data}/rejects/ingest
+    format: parquet
+    schema: rejects
+    schema_version: 1
+    license: inherits the source's
+  curated_chunks:
+    description: Curated 4 s chunks that passed all filters, one row per chunk.
+    path: ${...roots.data}/curated
+    format: parquet
+    schema: curated_chunk
+    schema_version: 1
+    license: inherits the source's
+  chunk_report:
+    description: Every chunk, kept or rejected, with measured values and pass/fail per criterion.
+    path: ${...roots.data}/chunk_report
+    format: parquet
+    schema: chunk_report
+    schema_version: 1
+    license: inherits the source's
+  curate_rejects:
+    description: Clips the curation stage could not process, with the reason.
+    path: ${...roots.data}/rejects/curate
+    format: parquet
+    schema: rejects
+    schema_version: 1
+    license: inherits the source's
+  curation_stats:
+    description: Per-source curation statistics (inputs of metrics/curation.json).
+    path: ${...roots.data}/curation_stats
+    format: json
+    license: inherits the source's
+  curation_metrics:
+    description: Curation summary per source (clips, hours, chunks, kept, rejections).
+    path: ${...roots.metrics}/curation.json
+    format: json
+    license: inherits the source's

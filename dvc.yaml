@@ -1,0 +1,77 @@
+# The pipeline. Every path comes from the data catalog (composed into params.yaml as `catalog`);
+# every parameter from conf/ (composed into params.yaml by `dvc exp run`, see README).
+# Stages also depend on the library modules they run, so a code change reruns what it affects.
+vars:
+  - hydra: --config-path=.. --config-name=params hydra.run.dir=. hydra.output_subdir=null hydra/job_logging=stdout
+
+stages:
+  ingest:
+    foreach: ${sources}
+    do:
+      cmd: python -m stages.ingest ${hydra} source=${key}
+      deps:
+        - ${item.path}
+        - stages/ingest.py
+        - pipeline/readers
+        - pipeline/synthetic
+        - pipeline/body_models
+        - pipeline/foot_geometry.py
+        - conf/skeletons
+        - pipeline/config.py
+        - pipeline/errors.py
+        - pipeline/frames.py
+        - pipeline/io
+        - pipeline/motion.py
+        - pipeline/parallel.py
+        - pipeline/rotations.py
+        - pipeline/signal.py
+        - pipeline/skeleton.py
+        - pipeline/tasks.py
+        - stages/_common.py
+      params:
+        - ingest
+        - sources.${key}
+        - body_model
+      outs:
+        - ${catalog.datasets.human_motion.path}/source=${key}
+        - ${catalog.datasets.ingest_rejects.path}/source=${key}
+
+  curate:
+    foreach: ${sources}
+    do:
+      cmd: python -m stages.curate ${hydra} source=${key}
+      deps:
+        - ${catalog.datasets.human_motion.path}/source=${key}
+        - ${catalog.datasets.ingest_rejects.path}/source=${key}
+        - stages/curate.py
+        - pipeline/curation
+        - pipeline/body_models
+        - pipeline/config.py
+        - pipeline/errors.py
+        - pipeline/frames.py
+        - pipeline/io
+        - pipeline/motion.py
+        - pipeline/parallel.py
+        - pipeline/rotations.py
+        - pipeline/signal.py
+        - pipeline/skeleton.py
+        - pipeline/tasks.py
+        - stages/_common.py
+      params:
+        - curation
+        - body_model
+      outs:
+        - ${catalog.datasets.curated_chunks.path}/source=${key}
+        - ${catalog.datasets.chunk_report.path}/source=${key}
+        - ${catalog.datasets.curate_rejects.path}/source=${key}
+        - ${catalog.datasets.curation_stats.path}/source=${key}
+
+  curation_summary:
+    cmd: python -m stages.curation_summary ${hydra}
+    deps:
+      - ${catalog.datasets.curation_stats.path}
+      - stages/curation_summary.py
+    params:
+      - dataset
+    metrics:
+      - ${catalog.datasets.curation_metrics.path}

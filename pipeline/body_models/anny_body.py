@@ -1,0 +1,132 @@
+"""Anny (NAVER, Apache-2.0, data in the wheel): the free default body model for SMPL parameters.
+
+Anny's ``soma`` rig with ``pose_parameterization="local-ref"`` rests in SMPL's T-pose frame (Y-up,
+facing +Z, left +X, root at the origin) and takes, bone by bone, rotations expressed like SMPL's
+local joint rotations. SMPL joints map to soma bones as below; all other bones (Hips, Neck2,
+fingers, eyes, jaw) stay at identity. SMPL ``betas`` have no Anny equivalent: the body shape is
+set by Anny phenotypes (``phenotypes``, default 0.5 each: an average adult), and Anny's root sits
+at the pelvis, so its pelvis is ``transl`` itself (SMPL-X adds its pelvis offset to ``transl``;
+the resulting constant vertical shift is removed by ground estimation).
+
+Foot regions: on the rest mesh of each foot, the 22 lowest vertices behind the ankle joint
+(heel) and the 22 lowest vertices ahead of ``toe_margin`` behind the toe-base joint (toe).
+
+Only joints and the 88 foot vertices are computed: bone transforms come from Anny's forward
+kinematics, and the foot vertices are skinned here with Anny's own linear-blend weights (a test
+checks them against Anny's full forward pass).
+
+The first construction of an Anny model builds a cache under ``$ANNY_CACHE_DIR`` (default
+``~/.cache/anny``; minutes and several GB of RAM); :func:`build_cache` does it up front.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.body_models.base import PosedBody, canonical_global_rotations
+from pipeline.frames import to_z_up
+from pipeline.motion import SmplParams
+from pipeline.rotations import rotvec_to_matrix
+from pipeline.skeleton import POINTS_PER_REGION, SMPL_JOINTS
+
+#: SMPL joint -> soma bone whose head is that joint and which takes that joint's rotation.
+SMPL_TO_SOMA: dict[str, str] = {
+    "pelvis": "Root", "left_hip": "LeftLeg", "right_hip": "RightLeg", "spine1": "Spine1",
+    "left_knee": "LeftShin", "right_knee": "RightShin", "spine2": "Spine2",
+    "left_ankle": "LeftFoot", "right_ankle": "RightFoot", "spine3": "Chest",
+    "left_foot": "LeftToeBase", "right_foot": "RightToeBase", "neck": "Neck1",
+    "left_collar": "LeftShoulder", "right_collar": "RightShoulder", "head": "Head",
+    "left_shoulder": "LeftArm", "right_shoulder": "RightArm", "left_elbow": "LeftForeArm",
+    "right_elbow": "RightForeArm", "left_wrist": "LeftHand", "right_wrist": "RightHand",
+}
+
+_ANNY_ARGS = dict(rig="soma", topology="soma", pose_parameterization="local-ref",
+                  phenotypes="default")
+
+
+def build_cache() -> None:
+    """Build (or load) Anny's model cache once, outside any worker pool."""
+    import anny
+
+    anny.Anny(**_ANNY_ARGS)
+
+
+def select_foot_vertices(vertices: np.ndarray, bone_heads: dict[str, np.ndarray],
+                         toe_margin: float) -> np.ndarray:
+    """Vertex indices (4, 22) [LH, LT, RH, RT] on a rest mesh (V, 3), Y-up, facing +Z."""
+    regions = []
+    for side, sign in (("Left", 1.0), ("Right", -1.0)):
+        ankle, toe = bone_heads[f"{side}Foot"], bone_heads[f"{side}ToeBase"]
+        foot = np.flatnonzero((sign * vertices[:, 0] > 0.02) & (vertices[:, 1] < ankle[1]))
+        heel = foot[vertices[foot, 2] < ankle[2]]
+        front = foot[vertices[foot, 2] > toe[2] - toe_margin]
+        for candidates in (heel, front):
+            order = np.lexsort((candidates, vertices[candidates, 1]))
+            regions.append(np.sort(candidates[order[:POINTS_PER_REGION]]))
+    return np.stack(regions)
+
+
+class AnnyBody:
+    """Anny soma-rig body posed from SMPL parameters (see module docstring)."""
+
+    name = "anny"
+
+    def __init__(self, phenotypes: dict[str, float] | None = None, toe_margin: float = 0.02,
+                 batch_frames: int = 512) -> None:
+        import anny
+        import torch
+
+        self._torch = torch
+        model = anny.Anny(**_ANNY_ARGS).to(dtype=torch.float32)
+        model.eval()
+        self._model = model
+        self._batch = batch_frames
+        labels = list(model.bone_labels)
+        self._bones = len(labels)
+        self._joint_bones = torch.tensor([labels.index(SMPL_TO_SOMA[j]) for j in SMPL_JOINTS])
+        with torch.no_grad():
+            inputs = model.get_tensor_inputs(None, phenotypes or None, None, None)
+            coeffs = model._get_phenotype_blendshape_coefficients(*inputs[1:])
+            self._rest = model.get_rest_model(coeffs)
+            rest_pose = model(pose_parameters=None, phenotype_kwargs=phenotypes or None)
+        rest_vertices = rest_pose["vertices"][0].numpy().astype(np.float64)
+        heads = {b: rest_pose["bone_poses"][0, labels.index(b), :3, 3].numpy()
+                 for b in ("LeftFoot", "LeftToeBase", "RightFoot", "RightToeBase")}
+        self.foot_vertex_indices = select_foot_vertices(rest_vertices, heads, toe_margin)
+        flat = torch.as_tensor(self.foot_vertex_indices.reshape(-1))
+        rest_v = self._rest["rest_vertices"][0, flat]
+        self._foot_rest = torch.cat([rest_v, torch.ones(len(flat), 1)], dim=-1)
+        self._foot_weights = model.vertex_bone_weights[flat]
+        self._foot_bones = model.vertex_bone_indices[flat]
+
+    def _pose_parameters(self, params: SmplParams, start: int, stop: int):
+        torch = self._torch
+        frames = stop - start
+        local = rotvec_to_matrix(np.concatenate(
+            [params.global_orient[start:stop, None], params.body_pose[start:stop]], axis=1))
+        pose = torch.eye(4).repeat(frames, self._bones, 1, 1)
+        pose[:, self._joint_bones, :3, :3] = torch.as_tensor(local, dtype=torch.float32)
+        pose[:, 0, :3, 3] = torch.as_tensor(params.transl[start:stop], dtype=torch.float32)
+        return pose
+
+    def pose(self, params: SmplParams) -> PosedBody:
+        torch = self._torch
+        frames = params.transl.shape[0]
+        joints = np.empty((frames, len(SMPL_JOINTS), 3), np.float32)
+        feet = np.empty((frames, 4 * POINTS_PER_REGION, 3), np.float32)
+        with torch.no_grad():
+            for start in range(0, frames, self._batch):
+                stop = min(frames, start + self._batch)
+                transforms, bone_poses = self._model.get_bone_transforms(
+                    self._pose_parameters(params, start, stop), self._rest["rest_bone_poses"])
+                joints[start:stop] = bone_poses[:, self._joint_bones, :3, 3].numpy()
+                per_vertex = transforms[:, self._foot_bones]  # (B, 88, bones per vertex, 4, 4)
+                skinned = torch.einsum("bkjxy,ky,kj->bkx", per_vertex, self._foot_rest,
+                                       self._foot_weights)
+                feet[start:stop] = skinned[..., :3].numpy()
+        return PosedBody(
+            joints=to_z_up(joints, params.up_axis).astype(np.float32),
+            foot_points=to_z_up(feet, params.up_axis).reshape(frames, 4, POINTS_PER_REGION, 3)
+            .astype(np.float32),
+            global_rot=canonical_global_rotations(params),
+        )

@@ -1,0 +1,37 @@
+"""Building the library's frozen config dataclasses from (Hydra/OmegaConf) mappings.
+
+Stages read the composed config and call :func:`build` at the edge; library code only ever sees
+typed dataclasses. Unknown keys are errors, so a typo in ``conf/`` or an override fails loudly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from typing import Any, Mapping, TypeVar
+
+T = TypeVar("T")
+
+
+def _convert(tp: Any, value: Any) -> Any:
+    origin = typing.get_origin(tp)
+    if dataclasses.is_dataclass(tp) and isinstance(value, Mapping):
+        return build(tp, value)
+    if origin is tuple:
+        return tuple(value)
+    if origin is typing.Union or str(origin) == "<class 'types.UnionType'>":
+        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        return None if value is None else _convert(args[0], value)
+    return value
+
+
+def build(cls: type[T], mapping: Mapping[str, Any] | None) -> T:
+    """An instance of dataclass ``cls`` from ``mapping`` (nested dataclasses and tuples
+    converted; missing keys take the dataclass defaults)."""
+    mapping = dict(mapping or {})
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(mapping) - names)
+    if unknown:
+        raise KeyError(f"unknown {cls.__name__} settings {unknown}; known: {sorted(names)}")
+    return cls(**{k: _convert(hints[k], v) for k, v in mapping.items()})

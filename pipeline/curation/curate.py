@@ -1,0 +1,102 @@
+"""Physics-aware curation of one clip (paper 4.1.2): filter, ground, contacts, chunk and filter.
+
+:func:`curate_clip` is a pure function of a canonical clip and a :class:`CurationConfig`; the
+curation stage maps it over clips and writes the results.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from pipeline.curation.chunking import chunk_bounds
+from pipeline.curation.contacts import ContactConfig, contact_labels, contact_scores
+from pipeline.curation.criteria import Thresholds, chunk_measures, frame_measures
+from pipeline.curation.filtering import FilterConfig, PoseFn, filter_motion
+from pipeline.curation.ground import estimate_ground
+from pipeline.motion import HumanMotion
+
+
+@dataclass(frozen=True)
+class ChunkingConfig:
+    seconds: float = 4.0
+    overlap_s: float = 0.5
+    min_s: float = 1.0
+
+    def frames(self, fps: float) -> tuple[int, int, int]:
+        return (int(round(self.seconds * fps)), int(round(self.overlap_s * fps)),
+                int(round(self.min_s * fps)))
+
+
+@dataclass(frozen=True)
+class CurationConfig:
+    filter: FilterConfig = field(default_factory=FilterConfig)
+    ground_band: float = 0.025
+    contact: ContactConfig = field(default_factory=ContactConfig)
+    chunking: ChunkingConfig = field(default_factory=ChunkingConfig)
+    thresholds: Thresholds = field(default_factory=Thresholds)
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """One chunk of a curated clip: its motion (ground at z = 0), contacts and verdicts."""
+
+    chunk_id: str
+    index: int
+    start: int
+    motion: HumanMotion
+    scores: np.ndarray  # (T, 4) float32
+    labels: np.ndarray  # (T, 4) bool
+    measures: dict[str, float]
+    passed: dict[str, bool]
+
+    @property
+    def kept(self) -> bool:
+        return all(self.passed.values())
+
+    @property
+    def reasons(self) -> list[str]:
+        return [name for name, ok in self.passed.items() if not ok]
+
+
+@dataclass(frozen=True)
+class CuratedClip:
+    ground_offset: float
+    chunks: list[Chunk]
+
+
+def shift_to_ground(motion: HumanMotion, ground: float) -> HumanMotion:
+    """The clip translated by ``-ground`` vertically (joints, foot points and SMPL ``transl``
+    along the source frame's up axis, which maps onto z)."""
+    params = motion.params
+    if params is not None:
+        transl = params.transl.copy()
+        transl[:, "xyz".index(params.up_axis)] -= ground
+        params = dataclasses.replace(params, transl=transl)
+    joints = motion.joints.copy()
+    joints[..., 2] -= ground
+    feet = motion.foot_points.copy()
+    feet[..., 2] -= ground
+    return motion.replace(joints=joints, foot_points=feet, params=params)
+
+
+def curate_clip(motion: HumanMotion, cfg: CurationConfig, pose_fn: PoseFn | None = None) -> CuratedClip:
+    """Filter, ground-align, label contacts, cut into chunks and test each chunk."""
+    filtered = filter_motion(motion, cfg.filter, pose_fn)
+    ground = estimate_ground(filtered.foot_points, cfg.ground_band)
+    aligned = shift_to_ground(filtered, ground)
+    scores = contact_scores(aligned.foot_points, cfg.contact.band)
+    labels = contact_labels(aligned.foot_points, scores, cfg.contact)
+    frames = frame_measures(aligned.joints, aligned.foot_points, scores, labels, aligned.fps)
+    size, overlap, min_frames = cfg.chunking.frames(aligned.fps)
+    chunks = []
+    for index, (start, stop) in enumerate(chunk_bounds(aligned.num_frames, size, overlap, min_frames)):
+        measures = chunk_measures(frames, start, stop)
+        chunks.append(Chunk(
+            chunk_id=f"{motion.clip_id}/chunk_{index:04d}", index=index, start=start,
+            motion=aligned.slice(start, stop), scores=scores[start:stop],
+            labels=labels[start:stop], measures=measures, passed=cfg.thresholds.passes(measures),
+        ))
+    return CuratedClip(ground_offset=ground, chunks=chunks)

@@ -1,0 +1,81 @@
+"""Parquet files written atomically, deterministically and checked against their schema.
+
+* Atomic: a file is written to a temporary name in the same directory, flushed, fsync'ed and
+  renamed over the target, so a reader (or a rerun after an interruption) never sees half a file.
+* Deterministic: fixed compression (zstd level 3), fixed row-group size, no timestamps: the same
+  rows give the same bytes, so DVC caches hold across reruns.
+* Checked: the table must match its versioned schema (:mod:`pipeline.io.schema`).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+import pyarrow.dataset as ds
+import pyarrow.parquet as pq
+
+from pipeline.io.schema import check_schema
+
+COMPRESSION = "zstd"
+COMPRESSION_LEVEL = 3
+ROW_GROUP_SIZE = 64
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (temporary file + fsync + rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: str | Path, obj: Any) -> None:
+    """Atomic, deterministic (sorted keys, fixed indent) JSON file."""
+    atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
+
+
+def write_table(table: pa.Table, path: str | Path, schema: pa.Schema) -> None:
+    """Check ``table`` against ``schema`` and write it atomically to ``path``."""
+    check_schema(table.schema, schema, str(path))
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink, compression=COMPRESSION, compression_level=COMPRESSION_LEVEL,
+                   row_group_size=ROW_GROUP_SIZE, use_dictionary=False)
+    atomic_write_bytes(path, sink.getvalue().to_pybytes())
+
+
+def read_table(path: str | Path, schema: pa.Schema) -> pa.Table:
+    """Read one Parquet file and check it against ``schema``."""
+    table = pq.read_table(path)
+    check_schema(table.schema, schema, str(path))
+    return table
+
+
+def shard_name(index: int) -> str:
+    return f"part-{index:05d}.parquet"
+
+
+def shard_paths(directory: str | Path) -> list[Path]:
+    """The shards of a partition directory, in order."""
+    return sorted(Path(directory).glob("part-*.parquet"))
+
+
+def read_partitioned(root: str | Path, schema: pa.Schema, filters: Any = None) -> pa.Table:
+    """Every shard under a hive-partitioned ``root`` (``source=<name>/part-*.parquet``), each
+    checked against ``schema``, as one table with the partition columns added."""
+    for path in sorted(Path(root).rglob("part-*.parquet")):
+        check_schema(pq.read_schema(path), schema, str(path))
+    dataset = ds.dataset(root, format="parquet", partitioning="hive")
+    return dataset.to_table(filter=filters)

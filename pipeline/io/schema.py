@@ -1,0 +1,123 @@
+"""Versioned Arrow schemas of every table the pipeline writes (one per stage boundary).
+
+Each schema carries ``phuma.schema`` and ``phuma.schema_version`` in its metadata; every file
+is checked against its schema when written and when read (:func:`check_schema`). Per-frame
+arrays are stored one row per clip or chunk as ``list<fixed_size_list<float32, n>>`` (frames x
+values of one frame, C order), so ``np.stack(df.joints[i]).reshape(-1, 22, 3)`` recovers them.
+The ``source`` (and later ``robot``) columns are hive partitions (``source=<name>/``), not
+stored in the files.
+
+Frames and units everywhere: Z-up, metres, radians; quaternions wxyz; the four foot regions in
+the order left heel, left toe, right heel, right toe.
+"""
+
+from __future__ import annotations
+
+import pyarrow as pa
+
+from pipeline.curation.criteria import CRITERIA
+from pipeline.skeleton import NUM_JOINTS, NUM_REGIONS, POINTS_PER_REGION
+
+HUMAN_MOTION_VERSION = 1
+CURATED_CHUNK_VERSION = 1
+CHUNK_REPORT_VERSION = 1
+REJECTS_VERSION = 1
+
+
+def frames_of(width: int, value: pa.DataType = pa.float32()) -> pa.DataType:
+    """Type of a per-frame array column: a list (frames) of fixed-size lists (values)."""
+    return pa.list_(pa.list_(value, width))
+
+
+_ARTIFACT = pa.struct([("kind", pa.string()), ("start", pa.int32()), ("stop", pa.int32())])
+
+#: Columns of one canonical human motion (shared by clips and chunks).
+MOTION_FIELDS: list[pa.Field] = [
+    pa.field("source_file", pa.string(), nullable=False),
+    pa.field("fps", pa.float64(), nullable=False),
+    pa.field("source_fps", pa.float64(), nullable=False),
+    pa.field("num_frames", pa.int32(), nullable=False),
+    pa.field("joints", frames_of(NUM_JOINTS * 3), nullable=False),
+    pa.field("foot_points", frames_of(NUM_REGIONS * POINTS_PER_REGION * 3), nullable=False),
+    pa.field("global_rot", frames_of(NUM_JOINTS * 4)),
+    pa.field("body_model", pa.string()),
+    pa.field("smpl_transl", frames_of(3)),
+    pa.field("smpl_global_orient", frames_of(3)),
+    pa.field("smpl_body_pose", frames_of(63)),
+    pa.field("smpl_betas", pa.list_(pa.float32())),
+    pa.field("smpl_gender", pa.string()),
+    pa.field("smpl_up_axis", pa.string()),
+    pa.field("motion_kind", pa.string()),
+    pa.field("gt_ground_z", pa.float64()),
+    pa.field("gt_contacts", frames_of(NUM_REGIONS, pa.bool_())),
+    pa.field("gt_artifacts", pa.list_(_ARTIFACT)),
+]
+
+
+def _schema(name: str, version: int, fields: list[pa.Field]) -> pa.Schema:
+    return pa.schema(fields, metadata={"phuma.schema": name, "phuma.schema_version": str(version)})
+
+
+HUMAN_MOTION = _schema("human_motion", HUMAN_MOTION_VERSION, [
+    pa.field("clip_id", pa.string(), nullable=False), *MOTION_FIELDS,
+])
+
+CURATED_CHUNK = _schema("curated_chunk", CURATED_CHUNK_VERSION, [
+    pa.field("chunk_id", pa.string(), nullable=False),
+    pa.field("clip_id", pa.string(), nullable=False),
+    pa.field("chunk_index", pa.int32(), nullable=False),
+    pa.field("start_frame", pa.int32(), nullable=False),
+    pa.field("ground_offset_m", pa.float64(), nullable=False),
+    *MOTION_FIELDS,
+    pa.field("contact_scores", frames_of(NUM_REGIONS), nullable=False),
+    pa.field("contacts", frames_of(NUM_REGIONS, pa.bool_()), nullable=False),
+])
+
+#: Measured statistics of each chunk (see :mod:`pipeline.curation.criteria`).
+MEASURES = CRITERIA + ("foot_skating", "contact_fraction")
+
+CHUNK_REPORT = _schema("chunk_report", CHUNK_REPORT_VERSION, [
+    pa.field("chunk_id", pa.string(), nullable=False),
+    pa.field("clip_id", pa.string(), nullable=False),
+    pa.field("source_file", pa.string(), nullable=False),
+    pa.field("chunk_index", pa.int32(), nullable=False),
+    pa.field("start_frame", pa.int32(), nullable=False),
+    pa.field("num_frames", pa.int32(), nullable=False),
+    pa.field("duration_s", pa.float64(), nullable=False),
+    pa.field("ground_offset_m", pa.float64(), nullable=False),
+    *[pa.field(m, pa.float64(), nullable=False) for m in MEASURES],
+    *[pa.field(f"pass_{c}", pa.bool_(), nullable=False) for c in CRITERIA],
+    pa.field("kept", pa.bool_(), nullable=False),
+    pa.field("reject_reasons", pa.string(), nullable=False),
+    pa.field("motion_kind", pa.string()),
+    pa.field("gt_artifacts", pa.list_(_ARTIFACT)),
+])
+
+REJECTS = _schema("rejects", REJECTS_VERSION, [
+    pa.field("source_file", pa.string(), nullable=False),
+    pa.field("stage", pa.string(), nullable=False),
+    pa.field("error_type", pa.string(), nullable=False),
+    pa.field("problem", pa.string(), nullable=False),
+])
+
+SCHEMAS = {s.metadata[b"phuma.schema"].decode(): s for s in (HUMAN_MOTION, CURATED_CHUNK, CHUNK_REPORT, REJECTS)}
+
+
+class SchemaError(ValueError):
+    pass
+
+
+def check_schema(schema: pa.Schema, expected: pa.Schema, where: str) -> None:
+    """Raise :class:`SchemaError` unless ``schema`` has exactly the expected fields and version."""
+    meta = schema.metadata or {}
+    want = expected.metadata
+    if meta.get(b"phuma.schema") != want[b"phuma.schema"] or \
+            meta.get(b"phuma.schema_version") != want[b"phuma.schema_version"]:
+        raise SchemaError(f"{where}: schema {meta.get(b'phuma.schema')!r} version "
+                          f"{meta.get(b'phuma.schema_version')!r}, expected "
+                          f"{want[b'phuma.schema']!r} version {want[b'phuma.schema_version']!r}")
+    got = [(f.name, f.type) for f in schema if f.name not in ("source", "robot")]
+    exp = [(f.name, f.type) for f in expected]
+    if got != exp:
+        raise SchemaError(f"{where}: columns {got} differ from schema {expected.metadata[b'phuma.schema']!r} "
+                          f"{exp}")

@@ -1,0 +1,140 @@
+"""The canonical human motion: what every reader produces and every later step consumes.
+
+All positions are in the Z-up world frame in metres (see :mod:`pipeline.frames`); rotations are
+wxyz quaternions; arrays are indexed by frame first. Before curation the ground is wherever the
+source put it; curation shifts every clip so that the estimated ground is at ``z = 0``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.errors import InputError
+from pipeline.frames import UpAxis
+from pipeline.skeleton import NUM_JOINTS, NUM_REGIONS, POINTS_PER_REGION
+
+
+@dataclass(frozen=True)
+class SmplParams:
+    """SMPL-family pose parameters in the **source's own frame**, kept to re-pose a body model.
+
+    ``transl`` (T, 3) metres, ``global_orient`` (T, 3) and ``body_pose`` (T, 21, 3) rotation
+    vectors in radians (SMPL joint order 1..21), ``betas`` (B,) or ``None``. ``up_axis`` names the
+    source frame's vertical axis ("y" for SMPL-X/Motion-X/PHUMA files, "z" for AMASS).
+    """
+
+    transl: np.ndarray
+    global_orient: np.ndarray
+    body_pose: np.ndarray
+    betas: np.ndarray | None
+    gender: str
+    up_axis: UpAxis
+
+    def slice(self, start: int, stop: int) -> SmplParams:
+        return dataclasses.replace(
+            self, transl=self.transl[start:stop], global_orient=self.global_orient[start:stop],
+            body_pose=self.body_pose[start:stop],
+        )
+
+
+@dataclass(frozen=True)
+class ArtifactSpan:
+    """An artifact injected into a synthetic clip over frames ``[start, stop)``."""
+
+    kind: str
+    start: int
+    stop: int
+
+
+@dataclass(frozen=True)
+class SyntheticTruth:
+    """Ground truth that only the synthetic source knows.
+
+    ``ground_z``: true ground height (m, Z-up) before curation; ``contacts`` (T, 4) bool: true
+    contact phases of the four foot regions; ``artifacts``: what was injected where.
+    """
+
+    motion_kind: str
+    ground_z: float
+    contacts: np.ndarray
+    artifacts: tuple[ArtifactSpan, ...]
+
+    def slice(self, start: int, stop: int) -> SyntheticTruth:
+        spans = tuple(
+            ArtifactSpan(a.kind, max(a.start, start) - start, min(a.stop, stop) - start)
+            for a in self.artifacts if a.start < stop and a.stop > start
+        )
+        return dataclasses.replace(self, contacts=self.contacts[start:stop], artifacts=spans)
+
+
+@dataclass(frozen=True)
+class HumanMotion:
+    """One clip of human motion in the canonical representation.
+
+    * ``joints`` (T, 22, 3) float32: SMPL body joint positions (:data:`pipeline.skeleton.SMPL_JOINTS`).
+    * ``foot_points`` (T, 4, 22, 3) float32: point sets of the four foot regions
+      (:data:`pipeline.skeleton.FOOT_REGIONS`): mesh vertices for body-model sources, points of a
+      sole model for positional sources.
+    * ``global_rot`` (T, 22, 4) float32 wxyz or ``None``: each joint's world rotation relative to
+      the canonical rest pose (T-pose facing +X), where the source has rotations.
+    * ``params``: the SMPL-family parameters the joints were posed from, if any, and
+      ``body_model``: the body model that posed them ("anny", "smplx") or ``None``.
+    """
+
+    clip_id: str
+    source_file: str
+    fps: float
+    source_fps: float
+    joints: np.ndarray
+    foot_points: np.ndarray
+    global_rot: np.ndarray | None = None
+    params: SmplParams | None = None
+    body_model: str | None = None
+    truth: SyntheticTruth | None = None
+
+    @property
+    def num_frames(self) -> int:
+        return int(self.joints.shape[0])
+
+    @property
+    def duration_s(self) -> float:
+        return self.num_frames / self.fps
+
+    def replace(self, **changes: object) -> HumanMotion:
+        return dataclasses.replace(self, **changes)
+
+    def slice(self, start: int, stop: int) -> HumanMotion:
+        """Frames ``[start, stop)`` of every per-frame array."""
+        return dataclasses.replace(
+            self,
+            joints=self.joints[start:stop],
+            foot_points=self.foot_points[start:stop],
+            global_rot=None if self.global_rot is None else self.global_rot[start:stop],
+            params=None if self.params is None else self.params.slice(start, stop),
+            truth=None if self.truth is None else self.truth.slice(start, stop),
+        )
+
+
+def validate_motion(motion: HumanMotion) -> HumanMotion:
+    """Check shapes and values; raise :class:`InputError` naming the file and the problem."""
+    path = motion.source_file
+    t = motion.num_frames
+    if motion.joints.shape != (t, NUM_JOINTS, 3):
+        raise InputError(path, f"joints have shape {motion.joints.shape}, expected ({t}, 22, 3)")
+    expected_feet = (t, NUM_REGIONS, POINTS_PER_REGION, 3)
+    if motion.foot_points.shape != expected_feet:
+        raise InputError(path, f"foot points have shape {motion.foot_points.shape}, "
+                               f"expected {expected_feet}")
+    if t < 2:
+        raise InputError(path, f"clip has {t} frame(s); at least 2 are needed")
+    bad = ~np.isfinite(motion.joints).all(axis=(1, 2))
+    if bad.any():
+        frames = np.flatnonzero(bad)
+        raise InputError(path, f"{bad.sum()} frame(s) with NaN/inf joint positions "
+                               f"(first at frame {frames[0]})")
+    if not np.isfinite(motion.foot_points).all():
+        raise InputError(path, "NaN/inf in foot points")
+    return motion

@@ -1,0 +1,89 @@
+"""Per-shard parallelism through dask.distributed: processes, one thread each.
+
+By default a :class:`distributed.LocalCluster` of ``workers`` processes is started for the
+stage; with ``scheduler_address`` set, the stage joins an existing cluster instead; with
+``workers: 0`` the work runs in this process (debugging, tests). Numerical libraries are held to
+one thread per worker (``OMP_NUM_THREADS=1`` and ``torch.set_num_threads(1)``): parallelism comes
+from shards, not from threads. Work units must be idempotent (they are: every shard is written
+atomically under a deterministic name), so dask may rerun a unit whose worker died.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any, Callable, Iterator, Sequence
+
+from tqdm import tqdm
+
+_SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+
+@dataclass(frozen=True)
+class ParallelConfig:
+    workers: int = 2
+    scheduler_address: str | None = None
+    memory_limit: str = "auto"
+    progress: bool = True
+
+
+def single_thread() -> None:
+    """Hold BLAS/OpenMP and torch to one thread in this process."""
+    os.environ.update(_SINGLE_THREAD_ENV)
+    try:
+        import torch
+    except ImportError:  # pragma: no cover - torch is a dependency
+        return
+    torch.set_num_threads(1)
+
+
+def _call(fn: Callable[[Any], Any], item: Any) -> Any:
+    single_thread()
+    return fn(item)
+
+
+MapFn = Callable[[Callable[[Any], Any], Sequence[Any], str], list[Any]]
+
+
+@contextmanager
+def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
+    """A ``map(fn, items, description) -> results in input order`` over the configured cluster."""
+    if cfg.workers == 0 and not cfg.scheduler_address:
+        def local_map(fn: Callable[[Any], Any], items: Sequence[Any], desc: str) -> list[Any]:
+            single_thread()
+            return [fn(item) for item in tqdm(items, desc=desc, disable=not cfg.progress)]
+
+        yield local_map
+        return
+
+    from distributed import Client, LocalCluster, as_completed
+
+    for name in ("distributed", "tornado", "asyncio"):
+        logging.getLogger(name).setLevel(logging.WARNING)
+    if cfg.scheduler_address:
+        cluster = None
+        client = Client(cfg.scheduler_address)
+    else:
+        cluster = LocalCluster(n_workers=cfg.workers, threads_per_worker=1, processes=True,
+                               memory_limit=cfg.memory_limit, dashboard_address=None,
+                               env=_SINGLE_THREAD_ENV)
+        client = Client(cluster)
+
+    def dask_map(fn: Callable[[Any], Any], items: Sequence[Any], desc: str) -> list[Any]:
+        futures = [client.submit(_call, fn, item, pure=False) for item in items]
+        index = {f.key: i for i, f in enumerate(futures)}
+        results: list[Any] = [None] * len(futures)
+        with tqdm(total=len(futures), desc=desc, disable=not cfg.progress) as bar:
+            for future in as_completed(futures):
+                results[index[future.key]] = future.result()
+                bar.update()
+        return results
+
+    try:
+        yield dask_map
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,227 @@
+"""Acclaim ASF skeletons and AMC motions (the CMU motion capture database's original format).
+
+Conventions (Acclaim / CMU): bone ``direction`` vectors and ``axis`` frames are given in the
+global frame of the rest pose; ``axis a b c XYZ`` is the bone's local frame
+``C = Rz(c) Ry(b) Rx(a)`` (extrinsic in the listed order, i.e. :func:`euler_to_matrix` over the
+reversed order), and a frame's dof values compose the same way. A bone's world rotation is
+``R_parent @ C @ M @ C^T`` and its end lies ``length`` along ``R @ direction`` from its start.
+Lengths are scaled by ``0.0254 / units.length`` (Acclaim lengths are inches times ``length``).
+Each joint position returned is the **start** of a bone (``root`` is the root position).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.errors import InputError
+from pipeline.readers.bvh import SkeletalMotion
+from pipeline.rotations import euler_to_matrix
+
+_INCH = 0.0254
+
+
+@dataclass(frozen=True)
+class AsfBone:
+    name: str
+    direction: np.ndarray
+    length: float
+    axis: np.ndarray  # (3, 3) local frame C
+    dofs: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class AsfSkeleton:
+    bones: dict[str, AsfBone]
+    children: dict[str, list[str]]
+    root_order: tuple[str, ...]
+    root_axis: np.ndarray
+    length_to_metres: float
+    angles_in_degrees: bool
+
+
+def _extrinsic(angles: np.ndarray, order: str) -> np.ndarray:
+    """Rotation composing axis rotations in ``order`` as extrinsic (fixed-axis) rotations."""
+    return euler_to_matrix(angles[..., ::-1], order[::-1])
+
+
+def _read_text(path: str) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(path, f"not a text file ({exc.reason})") from exc
+
+
+def read_asf(path: str | Path) -> AsfSkeleton:
+    """Parse an ASF skeleton file."""
+    path = str(path)
+    lines = [ln.split("#", 1)[0].strip() for ln in _read_text(path).splitlines()]
+    length_unit, degrees = 1.0, True
+    root_order: tuple[str, ...] = ("tx", "ty", "tz", "rx", "ry", "rz")
+    root_axis_order, root_orientation = "XYZ", [0.0, 0.0, 0.0]
+    bones: dict[str, AsfBone] = {}
+    children: dict[str, list[str]] = {}
+    section, current = "", {}
+    try:
+        for ln in lines:
+            if not ln:
+                continue
+            if ln.startswith(":"):
+                section = ln.split()[0][1:].lower()
+                continue
+            tokens = ln.split()
+            key = tokens[0].lower()
+            if section == "units":
+                if key == "length":
+                    length_unit = float(tokens[1])
+                elif key == "angle":
+                    degrees = tokens[1].lower().startswith("deg")
+            elif section == "root":
+                if key == "order":
+                    root_order = tuple(t.lower() for t in tokens[1:])
+                elif key == "axis":
+                    root_axis_order = tokens[1].upper()
+                elif key == "orientation":
+                    root_orientation = [float(t) for t in tokens[1:4]]
+            elif section == "bonedata":
+                if key == "begin":
+                    current = {"dofs": ()}
+                elif key == "end":
+                    angles = np.array(current["axis"][:3], dtype=np.float64)
+                    if degrees:
+                        angles = np.deg2rad(angles)
+                    bones[current["name"]] = AsfBone(
+                        name=current["name"],
+                        direction=np.array(current["direction"], dtype=np.float64),
+                        length=float(current["length"]),
+                        axis=_extrinsic(angles, current["axis"][3].upper()),
+                        dofs=current["dofs"],
+                    )
+                elif key in ("name", "id"):
+                    current[key] = tokens[1]
+                elif key == "direction":
+                    current["direction"] = [float(t) for t in tokens[1:4]]
+                elif key == "length":
+                    current["length"] = tokens[1]
+                elif key == "axis":
+                    current["axis"] = [float(t) for t in tokens[1:4]] + [tokens[4]]
+                elif key == "dof":
+                    current["dofs"] = tuple(t.lower() for t in tokens[1:])
+            elif section == "hierarchy" and key not in ("begin", "end"):
+                children.setdefault(tokens[0], []).extend(tokens[1:])
+    except (IndexError, ValueError, KeyError) as exc:
+        raise InputError(path, f"malformed ASF ({type(exc).__name__}: {exc})") from exc
+    if not bones or "root" not in children:
+        raise InputError(path, "ASF has no bones or no hierarchy rooted at 'root'")
+    unknown = sorted({c for cs in children.values() for c in cs} - set(bones))
+    if unknown:
+        raise InputError(path, f"hierarchy names undefined bones {unknown}")
+    orientation = np.array(root_orientation)
+    root_axis = _extrinsic(np.deg2rad(orientation) if degrees else orientation, root_axis_order)
+    return AsfSkeleton(bones, children, root_order, root_axis, _INCH / length_unit, degrees)
+
+
+def read_amc(path: str | Path, skeleton: AsfSkeleton, fps: float) -> SkeletalMotion:
+    """Parse an AMC motion for ``skeleton`` and run forward kinematics (positions in metres,
+    the ASF's Y-up axes)."""
+    path = str(path)
+    text = _read_text(path)
+    body_lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith((":", "#"))]
+    if not body_lines:
+        raise InputError(path, "AMC has no frames")
+    # layout of one frame from the first frame: bone names between the first two frame numbers
+    layout: list[tuple[str, int]] = []
+    for ln in body_lines[1:]:
+        tokens = ln.split()
+        if tokens[0].isdigit():
+            break
+        layout.append((tokens[0], len(tokens) - 1))
+    if not body_lines[0].split()[0].isdigit() or not layout:
+        raise InputError(path, "AMC does not start with a frame number followed by bone lines")
+    for name, count in layout:
+        expected = len(skeleton.root_order) if name == "root" else len(skeleton.bones[name].dofs) \
+            if name in skeleton.bones else None
+        if expected is None:
+            raise InputError(path, f"AMC names bone {name!r} that the ASF does not define")
+        if count != expected:
+            raise InputError(path, f"bone {name!r} has {count} values per frame, the ASF says {expected}")
+    lines_per_frame = 1 + len(layout)
+    if len(body_lines) % lines_per_frame:
+        raise InputError(path, f"{len(body_lines)} motion lines are not a whole number of "
+                               f"{lines_per_frame}-line frames (truncated or malformed file)")
+    frames = len(body_lines) // lines_per_frame
+    names = [ln.split(None, 1)[0] for ln in body_lines]
+    expected_names = (["#"] + [n for n, _ in layout]) * frames
+    for k, (got, want) in enumerate(zip(names, expected_names)):
+        if want != "#" and got != want:
+            raise InputError(path, f"frame {k // lines_per_frame + 1}: expected bone {want!r}, found {got!r}")
+    numeric = re.sub(r"(?m)^\s*[A-Za-z_]\w*", " ", "\n".join(body_lines))
+    try:
+        values = np.array(numeric.split(), dtype=np.float64)
+    except ValueError as exc:
+        raise InputError(path, f"non-numeric AMC values ({exc})") from exc
+    per_frame = 1 + sum(c for _, c in layout)
+    data = values.reshape(frames, per_frame)
+    if not np.array_equal(data[:, 0], np.arange(data[0, 0], data[0, 0] + frames)):
+        raise InputError(path, "AMC frame numbers are not consecutive")
+    columns, offset = {}, 1
+    for name, count in layout:
+        columns[name] = data[:, offset:offset + count]
+        offset += count
+    return _forward_kinematics(skeleton, columns, frames, fps)
+
+
+def _forward_kinematics(skeleton: AsfSkeleton, columns: dict[str, np.ndarray], frames: int,
+                        fps: float) -> SkeletalMotion:
+    def to_rad(values: np.ndarray) -> np.ndarray:
+        return np.deg2rad(values) if skeleton.angles_in_degrees else values
+
+    scale = skeleton.length_to_metres
+    root = columns.get("root", np.zeros((frames, len(skeleton.root_order))))
+    order = skeleton.root_order
+    trans = np.stack([root[:, order.index(a)] if a in order else np.zeros(frames)
+                      for a in ("tx", "ty", "tz")], -1) * scale
+    rot_axes = "".join(a[1] for a in order if a.startswith("r"))
+    rot_vals = to_rad(root[:, [k for k, a in enumerate(order) if a.startswith("r")]])
+    names, positions = ["root"], [trans]
+    world = {"root": skeleton.root_axis @ _extrinsic(rot_vals, rot_axes.upper()) @ skeleton.root_axis.T}
+    starts = {"root": trans}
+    stack = list(reversed(skeleton.children.get("root", [])))
+    parent_of = {c: p for p, cs in skeleton.children.items() for c in cs}
+    while stack:
+        name = stack.pop()
+        bone = skeleton.bones[name]
+        parent = parent_of[name]
+        start = starts[parent] if parent == "root" else starts[parent] + _bone_vector(
+            skeleton.bones[parent], world[parent], scale)
+        if bone.dofs and name in columns:
+            m = _extrinsic(to_rad(columns[name]), "".join(d[1] for d in bone.dofs).upper())
+        else:
+            m = np.eye(3)
+        world[name] = world[parent] @ bone.axis @ m @ bone.axis.T
+        starts[name] = np.broadcast_to(start, (frames, 3))
+        names.append(name)
+        positions.append(starts[name])
+        stack.extend(reversed(skeleton.children.get(name, [])))
+    return SkeletalMotion(tuple(names), np.stack(positions, axis=1), fps)
+
+
+def _bone_vector(bone: AsfBone, world: np.ndarray, scale: float) -> np.ndarray:
+    return np.einsum("...ij,j->...i", world, bone.direction * bone.length * scale)
+
+
+def find_asf(amc_path: Path) -> Path:
+    """The skeleton of a CMU-style motion: ``<subject>.asf`` beside ``<subject>_<trial>.amc``, or
+    the only ASF in the folder."""
+    subject = amc_path.stem.split("_")[0]
+    candidate = amc_path.with_name(f"{subject}.asf")
+    if candidate.exists():
+        return candidate
+    asfs = sorted(amc_path.parent.glob("*.asf"))
+    if len(asfs) == 1:
+        return asfs[0]
+    raise InputError(str(amc_path), f"no ASF skeleton found ({candidate.name} missing and "
+                                    f"{len(asfs)} other ASF files in the folder)")

@@ -1,0 +1,170 @@
+"""Biovision Hierarchy (BVH) files: parsing and forward kinematics.
+
+Handles LF, CRLF and mixed line endings, any per-joint channel order, position channels on any
+joint (they replace the joint's OFFSET, as in LAFAN1 files) and End Sites (named
+``<joint>_end``). Positions are returned in the file's own units and axes; the skeleton map
+(:mod:`pipeline.readers.skeleton_map`) supplies scale and up axis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.errors import InputError
+from pipeline.rotations import euler_to_matrix
+
+
+@dataclass(frozen=True)
+class BvhJoint:
+    name: str
+    parent: int
+    offset: np.ndarray
+    channels: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class SkeletalMotion:
+    """Joint positions (T, J, 3) of a skeleton, in source units and axes, with their names."""
+
+    names: tuple[str, ...]
+    positions: np.ndarray
+    fps: float
+
+
+_CHANNELS = {"xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation"}
+
+
+def _parse_hierarchy(lines: list[str], path: str) -> tuple[list[BvhJoint], int]:
+    joints: list[BvhJoint] = []
+    stack: list[int] = []
+    pending: tuple[str, int] | None = None
+    i = 0
+    if not lines or lines[0].strip().upper() != "HIERARCHY":
+        raise InputError(path, "not a BVH file: first line is not 'HIERARCHY'")
+    i = 1
+    while i < len(lines):
+        tokens = lines[i].split()
+        i += 1
+        if not tokens:
+            continue
+        key = tokens[0].upper()
+        if key in ("ROOT", "JOINT"):
+            if len(tokens) < 2:
+                raise InputError(path, f"line {i}: {key} without a name")
+            pending = (" ".join(tokens[1:]), stack[-1] if stack else -1)
+        elif key == "END":
+            parent = stack[-1] if stack else -1
+            pending = (f"{joints[parent].name}_end" if parent >= 0 else "end", parent)
+        elif key == "{":
+            if pending is None:
+                raise InputError(path, f"line {i}: '{{' without a joint")
+            joints.append(BvhJoint(pending[0], pending[1], np.zeros(3), ()))
+            stack.append(len(joints) - 1)
+            pending = None
+        elif key == "}":
+            if not stack:
+                raise InputError(path, f"line {i}: unbalanced '}}'")
+            stack.pop()
+        elif key == "OFFSET":
+            if not stack or len(tokens) != 4:
+                raise InputError(path, f"line {i}: malformed OFFSET")
+            try:
+                offset = np.array([float(t) for t in tokens[1:]])
+            except ValueError as exc:
+                raise InputError(path, f"line {i}: non-numeric OFFSET") from exc
+            j = joints[stack[-1]]
+            joints[stack[-1]] = BvhJoint(j.name, j.parent, offset, j.channels)
+        elif key == "CHANNELS":
+            if not stack or len(tokens) < 2:
+                raise InputError(path, f"line {i}: malformed CHANNELS")
+            count = int(tokens[1])
+            names = tuple(t.lower() for t in tokens[2:])
+            if len(names) != count or not set(names) <= _CHANNELS:
+                raise InputError(path, f"line {i}: malformed CHANNELS {' '.join(tokens[1:])}")
+            j = joints[stack[-1]]
+            joints[stack[-1]] = BvhJoint(j.name, j.parent, j.offset, names)
+        elif key == "MOTION":
+            if stack:
+                raise InputError(path, "unbalanced braces before MOTION")
+            return joints, i
+        else:
+            raise InputError(path, f"line {i}: unexpected token {tokens[0]!r} in HIERARCHY")
+    raise InputError(path, "no MOTION section (file truncated?)")
+
+
+def _header_value(line: str, label: str, path: str) -> str:
+    head, _, value = line.partition(":")
+    if head.strip().lower() != label:
+        raise InputError(path, f"expected '{label}:' in MOTION header, found {line.strip()!r}")
+    return value.strip()
+
+
+def read_bvh(path: str | Path) -> SkeletalMotion:
+    """Parse a BVH file and run forward kinematics over all frames."""
+    path = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8", errors="strict")
+    except UnicodeDecodeError as exc:
+        raise InputError(path, f"not a text file ({exc.reason})") from exc
+    lines = text.splitlines()
+    joints, i = _parse_hierarchy(lines, path)
+    if not joints:
+        raise InputError(path, "no joints in HIERARCHY")
+    header = [ln for ln in lines[i:i + 4] if ln.strip()][:2]
+    if len(header) < 2:
+        raise InputError(path, "MOTION section lacks 'Frames:' / 'Frame Time:'")
+    try:
+        frames = int(_header_value(header[0], "frames", path))
+        frame_time = float(_header_value(header[1], "frame time", path))
+    except ValueError as exc:
+        raise InputError(path, f"malformed MOTION header: {exc}") from exc
+    if frame_time <= 0 or not np.isfinite(frame_time):
+        raise InputError(path, f"unsupported frame time {frame_time}")
+    data_start = lines.index(header[1], i) + 1
+    body = " ".join(lines[data_start:])
+    try:
+        values = np.array(body.split(), dtype=np.float64)
+    except ValueError as exc:
+        raise InputError(path, f"non-numeric motion data ({exc})") from exc
+    channels = sum(len(j.channels) for j in joints)
+    if channels == 0:
+        raise InputError(path, "no CHANNELS in HIERARCHY")
+    if values.size != frames * channels:
+        found = values.size / channels
+        raise InputError(path, f"motion data holds {found:g} frames of {channels} channels, header "
+                               f"says {frames} (truncated or malformed file)")
+    data = values.reshape(frames, channels)
+    return SkeletalMotion(
+        names=tuple(j.name for j in joints),
+        positions=forward_kinematics(joints, data),
+        fps=1.0 / frame_time,
+    )
+
+
+def forward_kinematics(joints: list[BvhJoint], data: np.ndarray) -> np.ndarray:
+    """Global joint positions (T, J, 3) from per-frame channel values (T, C), angles in degrees."""
+    frames = data.shape[0]
+    positions = np.empty((frames, len(joints), 3))
+    rotations = np.empty((frames, len(joints), 3, 3))
+    column = 0
+    for j, joint in enumerate(joints):
+        values = data[:, column:column + len(joint.channels)]
+        column += len(joint.channels)
+        local_t = np.broadcast_to(joint.offset, (frames, 3)).copy()
+        rot_axes = "".join(c[0] for c in joint.channels if c.endswith("rotation"))
+        rot_cols = [k for k, c in enumerate(joint.channels) if c.endswith("rotation")]
+        for k, c in enumerate(joint.channels):
+            if c.endswith("position"):
+                local_t[:, "xyz".index(c[0])] = values[:, k]
+        local_r = euler_to_matrix(np.deg2rad(values[:, rot_cols]), rot_axes) if rot_axes else None
+        if joint.parent < 0:
+            positions[:, j] = local_t
+            rotations[:, j] = local_r if local_r is not None else np.eye(3)
+        else:
+            parent_r = rotations[:, joint.parent]
+            positions[:, j] = positions[:, joint.parent] + np.einsum("tij,tj->ti", parent_r, local_t)
+            rotations[:, j] = parent_r @ local_r if local_r is not None else parent_r
+    return positions

@@ -1,0 +1,90 @@
+"""Readers of positional sources: BVH, ASF/AMC and named joint-position arrays.
+
+Each turns a file into named source-joint positions, then :func:`skeletal_to_motion` applies the
+skeleton map (scale, SMPL joints, Z-up), resamples to the target rate and attaches the sole model.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from pipeline.errors import InputError
+from pipeline.foot_geometry import foot_points_from_joints
+from pipeline.frames import to_z_up
+from pipeline.motion import HumanMotion, validate_motion
+from pipeline.readers.asf_amc import find_asf, read_amc, read_asf
+from pipeline.readers.bvh import read_bvh
+from pipeline.readers.options import ReadOptions
+from pipeline.readers.skeleton_map import SkeletonMap, choose_skeleton_map
+from pipeline.signal import resample_positions
+
+
+def skeletal_to_motion(
+    clip_id: str, path: str, names: Sequence[str], positions: np.ndarray, fps: float,
+    skeleton_map: SkeletonMap, options: ReadOptions, units_to_metres: float | None = None,
+) -> HumanMotion:
+    """Canonical motion from source joint positions (T, J, 3) in source units and axes."""
+    fps = options.check_fps(path, fps)
+    if positions.shape[0] < 2:
+        raise InputError(path, f"clip has {positions.shape[0]} frame(s); at least 2 are needed")
+    weights = skeleton_map.mixing_matrix(names)
+    used = np.flatnonzero(weights.any(axis=0))
+    finite = np.isfinite(positions[:, used]).all(axis=(1, 2))
+    if not finite.all():
+        bad = np.flatnonzero(~finite)
+        raise InputError(path, f"{bad.size} frame(s) with NaN/inf joint positions (first at source "
+                               f"frame {bad[0]})")
+    scale = skeleton_map.units_to_metres if units_to_metres is None else units_to_metres
+    smpl = np.einsum("kj,tjc->tkc", weights[:, used], positions[:, used]) * scale
+    smpl = resample_positions(to_z_up(smpl, skeleton_map.up_axis), fps, options.target_fps)
+    joints = smpl.astype(np.float32)
+    return validate_motion(HumanMotion(
+        clip_id=clip_id, source_file=path, fps=options.target_fps, source_fps=fps, joints=joints,
+        foot_points=foot_points_from_joints(joints, options.target_fps, skeleton_map.sole),
+    ))
+
+
+def read_bvh_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMotion:
+    """A BVH file; the dialect comes from ``options.skeleton_map`` ("auto": by joint names)."""
+    motion = read_bvh(path)
+    chosen = choose_skeleton_map(motion.names, options.skeleton_maps, options.skeleton_map, "bvh",
+                                 str(path))
+    return skeletal_to_motion(clip_id, str(path), motion.names, motion.positions,
+                              options.fps or motion.fps, chosen, options)
+
+
+def read_amc_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMotion:
+    """An AMC motion with its ASF skeleton (``<subject>.asf`` beside it); CMU AMC files are
+    120 Hz unless ``options.fps`` says otherwise. ASF units set the scale."""
+    skeleton = read_asf(find_asf(path))
+    motion = read_amc(path, skeleton, options.fps or 120.0)
+    chosen = choose_skeleton_map(motion.names, options.skeleton_maps, options.skeleton_map,
+                                 "asf_amc", str(path))
+    return skeletal_to_motion(clip_id, str(path), motion.names, motion.positions, motion.fps,
+                              chosen, options, units_to_metres=1.0)
+
+
+def read_joint_array_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMotion:
+    """A ``.npy`` array (T, J, 3) of joint positions laid out as the named skeleton map says
+    (``options.skeleton_map`` must name a map with ``joint_names``; its ``fps`` unless
+    ``options.fps`` is given)."""
+    layout = options.skeleton_maps.get(options.skeleton_map)
+    if layout is None or layout.joint_names is None:
+        raise InputError(str(path), f"joint arrays need a skeleton map with joint_names; "
+                                    f"{options.skeleton_map!r} is not one")
+    try:
+        array = np.load(path, allow_pickle=False)
+    except (ValueError, OSError) as exc:
+        raise InputError(str(path), f"not a readable .npy array ({exc})") from exc
+    joints = len(layout.joint_names)
+    if array.ndim != 3 or array.shape[1:] != (joints, 3):
+        raise InputError(str(path), f"array has shape {array.shape}, expected (T, {joints}, 3) for "
+                                    f"layout {layout.name!r}")
+    fps = options.fps or layout.fps
+    if fps is None:
+        raise InputError(str(path), f"no frame rate: layout {layout.name!r} has no fps and none given")
+    return skeletal_to_motion(clip_id, str(path), layout.joint_names, array.astype(np.float64),
+                              fps, layout, options)

@@ -1,0 +1,129 @@
+"""Skeleton maps: YAML files that tell a reader how a source skeleton becomes the SMPL 22 joints.
+
+A map names the source's units, up axis and (for arrays) joint order and frame rate, and gives
+each SMPL joint as one source joint or a weighted mix of several. Users add a dialect by
+dropping a YAML file into a skeleton-map directory (``conf/skeletons/`` by default); no code::
+
+    name: my_studio
+    format: bvh                  # bvh, asf_amc or joint_array: the reader that may auto-pick it
+    units_to_metres: 0.01        # centimetres
+    up_axis: y                   # or z
+    fps: 120                     # only for arrays that do not store a rate
+    joint_names: [...]           # only for joint-position arrays: the order of axis 1
+    match: [Hips, LeftUpLeg]     # optional: joints that identify the dialect (default: all used)
+    sole: {ankle_height: 0.08}   # optional overrides of pipeline.foot_geometry.SoleModel
+    joints:
+      pelvis: Hips
+      spine3: {Spine1: 0.5, Neck: 0.5}   # a point between two joints
+      ...                                # all 22 SMPL joints
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import yaml
+
+from pipeline.errors import InputError
+from pipeline.foot_geometry import SoleModel
+from pipeline.frames import UpAxis
+from pipeline.skeleton import SMPL_JOINTS
+
+
+@dataclass(frozen=True)
+class SkeletonMap:
+    name: str
+    format: str
+    units_to_metres: float
+    up_axis: UpAxis
+    joints: dict[str, dict[str, float]]
+    match: tuple[str, ...]
+    sole: SoleModel = field(default_factory=SoleModel)
+    joint_names: tuple[str, ...] | None = None
+    fps: float | None = None
+
+    @property
+    def source_joints(self) -> tuple[str, ...]:
+        return tuple(sorted({s for mix in self.joints.values() for s in mix}))
+
+    def mixing_matrix(self, names: Sequence[str]) -> np.ndarray:
+        """Matrix W (22, J) with ``smpl_positions = W @ source_positions``."""
+        index = {n: i for i, n in enumerate(names)}
+        w = np.zeros((len(SMPL_JOINTS), len(names)))
+        for row, joint in enumerate(SMPL_JOINTS):
+            for source, weight in self.joints[joint].items():
+                w[row, index[source]] += weight
+        return w
+
+
+def parse_skeleton_map(data: dict, origin: str) -> SkeletonMap:
+    """Validate a skeleton map read from YAML; ``origin`` names the file in errors."""
+    missing = [j for j in SMPL_JOINTS if j not in data.get("joints", {})]
+    if missing:
+        raise ValueError(f"{origin}: skeleton map lacks SMPL joints {missing}")
+    unknown = sorted(set(data["joints"]) - set(SMPL_JOINTS))
+    if unknown:
+        raise ValueError(f"{origin}: {unknown} are not SMPL joints; expected {list(SMPL_JOINTS)}")
+    joints: dict[str, dict[str, float]] = {}
+    for joint, spec in data["joints"].items():
+        mix = {spec: 1.0} if isinstance(spec, str) else {str(k): float(v) for k, v in spec.items()}
+        if abs(sum(mix.values()) - 1.0) > 1e-6:
+            raise ValueError(f"{origin}: weights of {joint} sum to {sum(mix.values())}, not 1")
+        joints[joint] = mix
+    used = tuple(sorted({s for mix in joints.values() for s in mix}))
+    names = tuple(data["joint_names"]) if data.get("joint_names") else None
+    if names is not None and not set(used) <= set(names):
+        raise ValueError(f"{origin}: joints {sorted(set(used) - set(names))} not in joint_names")
+    up = str(data.get("up_axis", "y")).lower()
+    if up not in ("y", "z"):
+        raise ValueError(f"{origin}: up_axis must be 'y' or 'z', not {up!r}")
+    return SkeletonMap(
+        name=str(data["name"]),
+        format=str(data["format"]),
+        units_to_metres=float(data.get("units_to_metres", 1.0)),
+        up_axis=up,  # type: ignore[arg-type]
+        joints=joints,
+        match=tuple(data.get("match") or used),
+        sole=SoleModel(**data.get("sole", {})),
+        joint_names=names,
+        fps=float(data["fps"]) if data.get("fps") is not None else None,
+    )
+
+
+def load_skeleton_maps(directories: Sequence[str | Path]) -> dict[str, SkeletonMap]:
+    """All ``*.yaml`` skeleton maps in the directories, by name (later directories win)."""
+    maps: dict[str, SkeletonMap] = {}
+    for directory in directories:
+        for path in sorted(Path(directory).glob("*.yaml")):
+            maps_entry = parse_skeleton_map(yaml.safe_load(path.read_text()), str(path))
+            maps[maps_entry.name] = maps_entry
+    if not maps:
+        raise FileNotFoundError(f"no skeleton maps (*.yaml) in {list(map(str, directories))}")
+    return maps
+
+
+def choose_skeleton_map(
+    names: Sequence[str], maps: dict[str, SkeletonMap], requested: str, file_format: str, path: str
+) -> SkeletonMap:
+    """The map named ``requested``, or with ``"auto"`` the first (by name) map of this
+    ``file_format`` whose ``match`` and used joints all occur in ``names``. Raises
+    :class:`InputError` listing the joints otherwise."""
+    present = set(names)
+    if requested != "auto":
+        if requested not in maps:
+            raise InputError(path, f"unknown skeleton map {requested!r}; known: {sorted(maps)}")
+        chosen = maps[requested]
+        absent = sorted(set(chosen.source_joints) - present)
+        if absent:
+            raise InputError(path, f"joints {absent} required by skeleton map {chosen.name!r} are "
+                                   f"not in the file")
+        return chosen
+    candidates = [maps[n] for n in sorted(maps) if maps[n].format == file_format]
+    for candidate in candidates:
+        if set(candidate.match) <= present and set(candidate.source_joints) <= present:
+            return candidate
+    raise InputError(path, f"unknown joint names {sorted(present)}: no {file_format} "
+                           f"skeleton map in {[c.name for c in candidates]} matches; add a YAML map (see conf/skeletons/)")

@@ -1,0 +1,115 @@
+"""Readers of SMPL-family parameter files, posed by a body model.
+
+Layouts (rotation vectors in radians, translations in metres):
+
+* PHUMA ``.npy`` (N, 69): transl(3), global_orient(3), body_pose(63); (N, 79) adds betas(10).
+  Y-up, 30 fps unless the source config gives ``fps``.
+* Motion-X ``.npy`` (N, 322): root_orient 0:3, pose_body 3:66, pose_hand 66:156, pose_jaw
+  156:159, face_expr 159:209, face_shape 209:309, trans 309:312, betas 312:322. Y-up, 30 fps.
+* AMASS ``.npz``: ``poses`` (N, >= 66; SMPL-H 156 or SMPL-X 165: root 0:3, body 3:66), ``trans``
+  (N, 3), ``betas``, ``gender``, ``mocap_framerate`` (or ``mocap_frame_rate``). Z-up.
+
+Only the 21 body joints are used (hands, jaw and face do not touch the body joints or feet).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.body_models import get_body_model
+from pipeline.errors import InputError
+from pipeline.motion import HumanMotion, SmplParams, validate_motion
+from pipeline.readers.options import ReadOptions
+from pipeline.rotations import quat_to_rotvec, rotvec_to_quat
+from pipeline.signal import resample_positions, resample_quaternions
+
+
+def _params_from_npy(path: str, array: np.ndarray, options: ReadOptions) -> tuple[SmplParams, float]:
+    if array.ndim != 2 or array.shape[1] not in (69, 79, 322):
+        raise InputError(path, f"array has shape {array.shape}, expected (N, 69) or (N, 79) "
+                               f"(PHUMA layout) or (N, 322) (Motion-X layout)")
+    up = options.up_axis or "y"
+    if array.shape[1] == 322:
+        params = SmplParams(
+            transl=array[:, 309:312], global_orient=array[:, 0:3],
+            body_pose=array[:, 3:66].reshape(-1, 21, 3),
+            betas=array[0, 312:322] if array.shape[0] else None, gender="neutral", up_axis=up)
+    else:
+        params = SmplParams(
+            transl=array[:, 0:3], global_orient=array[:, 3:6],
+            body_pose=array[:, 6:69].reshape(-1, 21, 3),
+            betas=array[0, 69:79] if array.shape[1] == 79 and array.shape[0] else None,
+            gender="neutral", up_axis=up)
+    return params, options.fps or 30.0
+
+
+def _params_from_npz(path: str, data: np.lib.npyio.NpzFile, options: ReadOptions) -> tuple[SmplParams, float]:
+    missing = [k for k in ("poses", "trans") if k not in data.files]
+    if missing:
+        raise InputError(path, f"AMASS-style .npz lacks {missing} (has {sorted(data.files)})")
+    poses, trans = np.asarray(data["poses"], dtype=np.float64), np.asarray(data["trans"], np.float64)
+    if poses.ndim != 2 or poses.shape[1] < 66 or trans.shape != (poses.shape[0], 3):
+        raise InputError(path, f"poses {poses.shape} / trans {trans.shape}: expected (N, >=66) and (N, 3)")
+    rate_key = next((k for k in ("mocap_framerate", "mocap_frame_rate") if k in data.files), None)
+    fps = options.fps or (float(data[rate_key]) if rate_key else None)
+    if fps is None:
+        raise InputError(path, "no mocap_framerate in the file and no fps in the source config")
+    gender = str(np.asarray(data["gender"]).item()) if "gender" in data.files else "neutral"
+    gender = gender.decode() if isinstance(gender, bytes) else gender
+    betas = np.asarray(data["betas"], dtype=np.float64).reshape(-1) if "betas" in data.files else None
+    params = SmplParams(transl=trans, global_orient=poses[:, 0:3],
+                        body_pose=poses[:, 3:66].reshape(-1, 21, 3), betas=betas,
+                        gender=gender.lower(), up_axis=options.up_axis or "z")
+    return params, fps
+
+
+def resample_params(params: SmplParams, fps_in: float, fps_out: float) -> SmplParams:
+    """Parameters at ``fps_out``: translations linearly, rotations as quaternions (nlerp)."""
+    rot = np.concatenate([params.global_orient[:, None], params.body_pose], axis=1)
+    rot = quat_to_rotvec(resample_quaternions(rotvec_to_quat(rot), fps_in, fps_out))
+    return SmplParams(
+        transl=resample_positions(params.transl, fps_in, fps_out), global_orient=rot[:, 0],
+        body_pose=rot[:, 1:], betas=params.betas, gender=params.gender, up_axis=params.up_axis)
+
+
+def pose_params(clip_id: str, path: str, params: SmplParams, source_fps: float, fps: float,
+                options: ReadOptions) -> HumanMotion:
+    """Canonical motion of parameters already at ``fps``, posed by the configured body model."""
+    gender = params.gender if params.gender in ("male", "female") else "neutral"
+    body = get_body_model(options.body_model, options.body_model_dir, gender)
+    posed = body.pose(params)
+    return validate_motion(HumanMotion(
+        clip_id=clip_id, source_file=path, fps=fps, source_fps=source_fps, joints=posed.joints,
+        foot_points=posed.foot_points, global_rot=posed.global_rot, params=params,
+        body_model=body.name,
+    ))
+
+
+def read_smpl_params_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMotion:
+    """A PHUMA / Motion-X ``.npy`` or AMASS-style ``.npz`` file (see module docstring)."""
+    name = str(path)
+    try:
+        if path.suffix == ".npz":
+            with np.load(path, allow_pickle=False) as data:
+                params, fps = _params_from_npz(name, data, options)
+        else:
+            params, fps = _params_from_npy(name, np.load(path, allow_pickle=False).astype(np.float64),
+                                           options)
+    except (ValueError, OSError, EOFError) as exc:
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(name, f"not a readable array file ({exc})") from exc
+    fps = options.check_fps(name, fps)
+    frames = params.transl.shape[0]
+    if frames < 2:
+        raise InputError(name, f"clip has {frames} frame(s); at least 2 are needed")
+    values = np.concatenate([params.transl, params.global_orient,
+                             params.body_pose.reshape(frames, -1)], axis=1)
+    bad = ~np.isfinite(values).all(axis=1)
+    if bad.any():
+        raise InputError(name, f"{bad.sum()} frame(s) with NaN/inf parameters (first at frame "
+                               f"{np.flatnonzero(bad)[0]})")
+    params = resample_params(params, fps, options.target_fps)
+    return pose_params(clip_id, name, params, fps, options.target_fps, options)

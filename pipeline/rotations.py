@@ -1,0 +1,169 @@
+"""Rotation conversions, vectorised over any leading dimensions.
+
+Conventions used everywhere in the pipeline:
+
+* Quaternions are **wxyz** (scalar first), as in MuJoCo and Pinocchio's ``coeffs`` reordered.
+  scipy uses xyzw: convert with :func:`wxyz_to_xyzw` / :func:`xyzw_to_wxyz` at the edges only.
+* Rotation matrices act on column vectors: ``v_world = R @ v_local``.
+* Rotation vectors (axis-angle) are ``axis * angle`` in radians, as in SMPL / SMPL-X parameters.
+* Euler angles follow the BVH / Acclaim convention: for an axis sequence ``"ZYX"`` the matrix is
+  ``Rz(a0) @ Ry(a1) @ Rx(a2)``, i.e. intrinsic rotations applied in the listed order.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_EPS = 1e-12
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), _EPS)
+
+
+def axis_rotation(axis: str, angle: np.ndarray) -> np.ndarray:
+    """Matrices (..., 3, 3) of right-handed rotations by ``angle`` (radians) about x, y or z."""
+    angle = np.asarray(angle, dtype=np.float64)
+    c, s = np.cos(angle), np.sin(angle)
+    one, zero = np.ones_like(c), np.zeros_like(c)
+    if axis == "x":
+        rows = ((one, zero, zero), (zero, c, -s), (zero, s, c))
+    elif axis == "y":
+        rows = ((c, zero, s), (zero, one, zero), (-s, zero, c))
+    elif axis == "z":
+        rows = ((c, -s, zero), (s, c, zero), (zero, zero, one))
+    else:
+        raise ValueError(f"unknown rotation axis {axis!r}; expected 'x', 'y' or 'z'")
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+def euler_to_matrix(angles: np.ndarray, order: str) -> np.ndarray:
+    """Matrices (..., 3, 3) from Euler angles (..., len(order)) in radians.
+
+    ``order`` lists the axes as they appear in a BVH ``CHANNELS`` line or an Acclaim ``axis``/``dof``
+    field, e.g. ``"ZYX"``; the result is ``R_order[0] @ R_order[1] @ ...``.
+    """
+    angles = np.asarray(angles, dtype=np.float64)
+    if angles.shape[-1] != len(order):
+        raise ValueError(f"{angles.shape[-1]} angles given for axis order {order!r}")
+    out = np.broadcast_to(np.eye(3), angles.shape[:-1] + (3, 3)).copy()
+    for i, axis in enumerate(order.lower()):
+        out = out @ axis_rotation(axis, angles[..., i])
+    return out
+
+
+def rotvec_to_matrix(rotvec: np.ndarray) -> np.ndarray:
+    """Rodrigues' formula: matrices (..., 3, 3) from rotation vectors (..., 3) in radians."""
+    return quat_to_matrix(rotvec_to_quat(rotvec))
+
+
+def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4) wxyz from rotation vectors (..., 3); exact and NaN-free at 0."""
+    rotvec = np.asarray(rotvec, dtype=np.float64)
+    angle = np.linalg.norm(rotvec, axis=-1, keepdims=True)
+    half = 0.5 * angle
+    # sin(half)/angle, with its Taylor expansion near zero
+    small = angle < 1e-6
+    scale = np.where(small, 0.5 - angle**2 / 48.0, np.sin(half) / np.where(small, 1.0, angle))
+    return np.concatenate([np.cos(half), rotvec * scale], axis=-1)
+
+
+def quat_to_rotvec(quat: np.ndarray) -> np.ndarray:
+    """Rotation vectors (..., 3) with angle in [0, pi] from quaternions (..., 4) wxyz."""
+    q = quat_normalize(np.asarray(quat, dtype=np.float64))
+    q = np.where(q[..., :1] < 0.0, -q, q)
+    w, xyz = q[..., :1], q[..., 1:]
+    sin_half = np.linalg.norm(xyz, axis=-1, keepdims=True)
+    angle = 2.0 * np.arctan2(sin_half, w)
+    small = sin_half < 1e-9
+    scale = np.where(small, 2.0 / np.maximum(w, _EPS), angle / np.where(small, 1.0, sin_half))
+    return xyz * scale
+
+
+def quat_normalize(quat: np.ndarray) -> np.ndarray:
+    """Quaternions scaled to unit norm."""
+    return _unit(np.asarray(quat, dtype=np.float64))
+
+
+def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
+    """Matrices (..., 3, 3) from quaternions (..., 4) wxyz (normalised first)."""
+    w, x, y, z = np.moveaxis(quat_normalize(quat), -1, 0)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=-2,
+    )
+
+
+def matrix_to_quat(matrix: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4) wxyz with w >= 0 from rotation matrices (..., 3, 3).
+
+    Uses the numerically stable branch per element (largest diagonal term), vectorised.
+    """
+    m = np.asarray(matrix, dtype=np.float64)
+    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
+    trace = m00 + m11 + m22
+    candidates = np.stack(
+        [
+            np.stack([1 + trace, m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0],
+                      m[..., 1, 0] - m[..., 0, 1]], -1),
+            np.stack([m[..., 2, 1] - m[..., 1, 2], 1 + m00 - m11 - m22,
+                      m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0]], -1),
+            np.stack([m[..., 0, 2] - m[..., 2, 0], m[..., 0, 1] + m[..., 1, 0],
+                      1 - m00 + m11 - m22, m[..., 1, 2] + m[..., 2, 1]], -1),
+            np.stack([m[..., 1, 0] - m[..., 0, 1], m[..., 0, 2] + m[..., 2, 0],
+                      m[..., 1, 2] + m[..., 2, 1], 1 - m00 - m11 + m22], -1),
+        ],
+        axis=-2,
+    )
+    best = np.argmax(np.stack([trace, m00, m11, m22], -1), axis=-1)
+    q = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
+    q = quat_normalize(q)
+    return np.where(q[..., :1] < 0.0, -q, q)
+
+
+def quat_multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product ``a * b`` of wxyz quaternions (the rotation ``b`` then ``a``)."""
+    aw, ax, ay, az = np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0)
+    bw, bx, by, bz = np.moveaxis(np.asarray(b, dtype=np.float64), -1, 0)
+    return np.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
+
+
+def quat_conjugate(quat: np.ndarray) -> np.ndarray:
+    """Inverse of unit wxyz quaternions."""
+    return np.asarray(quat, dtype=np.float64) * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def quat_make_continuous(quat: np.ndarray, axis: int = 0) -> np.ndarray:
+    """Flip quaternion signs along ``axis`` (time) so consecutive samples lie in one hemisphere.
+
+    ``q`` and ``-q`` are the same rotation; component-wise filtering or interpolation is only
+    meaningful once neighbouring samples agree in sign.
+    """
+    q = np.moveaxis(np.array(quat, dtype=np.float64), axis, 0)
+    if q.shape[0] > 1:
+        flips = np.sum(q[1:] * q[:-1], axis=-1) < 0.0
+        sign = np.where(np.cumsum(flips, axis=0) % 2 == 1, -1.0, 1.0)
+        q[1:] *= sign[..., None]
+    return np.moveaxis(q, 0, axis)
+
+
+def wxyz_to_xyzw(quat: np.ndarray) -> np.ndarray:
+    """Reorder wxyz (MuJoCo, this pipeline) to xyzw (scipy, PHUMA release files)."""
+    return np.asarray(quat)[..., [1, 2, 3, 0]]
+
+
+def xyzw_to_wxyz(quat: np.ndarray) -> np.ndarray:
+    """Reorder xyzw (scipy, PHUMA release files) to wxyz (MuJoCo, this pipeline)."""
+    return np.asarray(quat)[..., [3, 0, 1, 2]]

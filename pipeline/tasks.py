@@ -1,0 +1,136 @@
+"""Work units of the stages, one per shard, mapped over the cluster (:mod:`pipeline.parallel`).
+
+Each unit reads its inputs, calls the numerical cores, writes its output shard atomically under a
+deterministic name and returns a small summary. Bad inputs never stop a unit: each is recorded as
+a rejection row (file, stage, error type, problem) and the unit goes on with the others.
+"""
+
+from __future__ import annotations
+
+import logging
+import traceback
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pipeline.body_models import get_body_model
+from pipeline.curation.criteria import CRITERIA
+from pipeline.curation.curate import CurationConfig, curate_clip
+from pipeline.errors import InputError
+from pipeline.foot_geometry import SoleModel
+from pipeline.io import schema
+from pipeline.io.parquet import read_table, write_table
+from pipeline.io.tables import chunk_report_table, chunks_to_table, motions_to_table, table_to_motions
+from pipeline.motion import HumanMotion
+from pipeline.readers import reader_for
+from pipeline.readers.options import ReadOptions
+from pipeline.synthetic import ClipSpec, SyntheticConfig, generate
+
+log = logging.getLogger(__name__)
+
+
+def reject_row(stage: str, path: str, exc: BaseException) -> dict[str, str]:
+    """A rejection record; unexpected exceptions keep their type and message."""
+    if isinstance(exc, InputError):
+        return {"source_file": exc.path, "stage": stage, "error_type": "InputError",
+                "problem": exc.problem}
+    log.warning("%s: unexpected %s while processing %s\n%s", stage, type(exc).__name__, path,
+                "".join(traceback.format_exception(exc)))
+    return {"source_file": path, "stage": stage, "error_type": type(exc).__name__,
+            "problem": str(exc) or type(exc).__name__}
+
+
+@dataclass(frozen=True)
+class IngestTask:
+    """Read ``files`` (path, clip id) with ``reader`` -- or generate ``specs`` -- into one shard."""
+
+    shard: int
+    out_path: str
+    reader: str
+    files: tuple[tuple[str, str], ...] = ()
+    options: ReadOptions = field(default_factory=ReadOptions)
+    specs: tuple[ClipSpec, ...] = ()
+    synthetic: SyntheticConfig | None = None
+    sole: SoleModel = field(default_factory=SoleModel)
+
+
+@dataclass(frozen=True)
+class IngestResult:
+    shard: int
+    clips: int
+    frames: int
+    seconds: float
+    rejects: list[dict[str, str]]
+
+
+def ingest_shard(task: IngestTask) -> IngestResult:
+    motions: list[HumanMotion] = []
+    rejects: list[dict[str, str]] = []
+    if task.synthetic is not None:
+        for spec in task.specs:
+            try:
+                motions.append(generate(spec, task.synthetic, task.sole))
+            except Exception as exc:  # noqa: BLE001 - recorded, the shard goes on
+                rejects.append(reject_row("ingest", f"synthetic://{spec.clip_id}", exc))
+    else:
+        read = reader_for(task.reader)
+        for path, clip_id in task.files:
+            try:
+                motions.append(read(Path(path), clip_id, task.options))
+            except Exception as exc:  # noqa: BLE001 - recorded, the shard goes on
+                rejects.append(reject_row("ingest", path, exc))
+    write_table(motions_to_table(motions), task.out_path, schema.HUMAN_MOTION)
+    return IngestResult(task.shard, len(motions), sum(m.num_frames for m in motions),
+                        sum(m.duration_s for m in motions), rejects)
+
+
+@dataclass(frozen=True)
+class CurateTask:
+    """Curate the clips of one human-motion shard into a curated shard and a report shard."""
+
+    shard: int
+    in_path: str
+    curated_path: str
+    report_path: str
+    config: CurationConfig
+    body_model_dir: str | None = None
+
+
+@dataclass(frozen=True)
+class CurateResult:
+    shard: int
+    clips: int
+    frames: int
+    seconds: float
+    chunks: int
+    kept_chunks: int
+    kept_frames: int
+    kept_seconds: float
+    rejections: dict[str, int]
+    rejects: list[dict[str, str]]
+
+
+def curate_shard(task: CurateTask) -> CurateResult:
+    motions = table_to_motions(read_table(task.in_path, schema.HUMAN_MOTION))
+    chunks, rejects = [], []
+    for motion in motions:
+        try:
+            pose = None
+            if motion.params is not None:
+                gender = motion.params.gender if motion.params.gender in ("male", "female") else "neutral"
+                pose = get_body_model(motion.body_model or "anny", task.body_model_dir, gender).pose
+            curated = curate_clip(motion, task.config, pose)
+            chunks.extend((c, curated.ground_offset) for c in curated.chunks)
+        except Exception as exc:  # noqa: BLE001 - recorded, the shard goes on
+            rejects.append(reject_row("curate", motion.source_file, exc))
+    kept = [(c, g) for c, g in chunks if c.kept]
+    write_table(chunks_to_table(kept), task.curated_path, schema.CURATED_CHUNK)
+    write_table(chunk_report_table(chunks), task.report_path, schema.CHUNK_REPORT)
+    failed = Counter(reason for c, _ in chunks for reason in c.reasons)
+    return CurateResult(
+        shard=task.shard, clips=len(motions), frames=sum(m.num_frames for m in motions),
+        seconds=sum(m.duration_s for m in motions), chunks=len(chunks), kept_chunks=len(kept),
+        kept_frames=sum(c.motion.num_frames for c, _ in kept),
+        kept_seconds=sum(c.motion.duration_s for c, _ in kept),
+        rejections={name: failed.get(name, 0) for name in CRITERIA}, rejects=rejects,
+    )

@@ -1,0 +1,52 @@
+"""What every stage shares: config access, catalog paths, output directories, logging."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from pipeline.config import build
+from pipeline.parallel import ParallelConfig
+
+log = logging.getLogger("stages")
+
+#: Arguments of every stage's ``@hydra.main``.
+HYDRA = dict(config_path="../conf", config_name="config", version_base="1.3")
+
+
+def plain(node: Any) -> Any:
+    """A resolved plain-Python copy of a config node."""
+    return OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
+
+
+def require_source(cfg: DictConfig) -> str:
+    """The source this invocation works on (``+source=<name>`` / ``source=<name>``)."""
+    if cfg.source is None or cfg.source not in cfg.sources:
+        raise SystemExit(f"choose a source with source=<name>; configured sources: "
+                         f"{sorted(cfg.sources)} (dataset={cfg.dataset})")
+    return str(cfg.source)
+
+
+def dataset_path(cfg: DictConfig, name: str) -> Path:
+    """Path of a catalog dataset."""
+    return Path(str(cfg.catalog.datasets[name].path))
+
+
+def partition(cfg: DictConfig, name: str, source: str) -> Path:
+    """Hive partition ``<dataset path>/source=<source>`` of a catalog table."""
+    return dataset_path(cfg, name) / f"source={source}"
+
+
+def fresh_dir(path: Path) -> Path:
+    """Create ``path`` and remove what an earlier (possibly interrupted) run left in it."""
+    path.mkdir(parents=True, exist_ok=True)
+    for old in list(path.glob("part-*.parquet")) + list(path.glob(".*.tmp")):
+        old.unlink()
+    return path
+
+
+def parallel_config(cfg: DictConfig) -> ParallelConfig:
+    return build(ParallelConfig, plain(cfg.parallel))

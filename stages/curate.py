@@ -1,0 +1,61 @@
+"""Stage ``curate@<source>``: physics-aware curation of one source's human-motion shards.
+
+Outputs (paths from the catalog), shard for shard: ``curated_chunks/source=<source>`` (kept
+chunks), ``chunk_report/source=<source>`` (every chunk with its measures and verdicts),
+``curate_rejects/source=<source>`` and ``curation_stats/source=<source>/stats.json``.
+"""
+
+from __future__ import annotations
+
+import hydra
+from omegaconf import DictConfig
+
+from pipeline.config import build
+from pipeline.curation.criteria import CRITERIA
+from pipeline.curation.curate import CurationConfig
+from pipeline.io import schema
+from pipeline.io.parquet import read_table, shard_name, shard_paths, write_json, write_table
+from pipeline.io.tables import rejects_table
+from pipeline.parallel import executor
+from pipeline.tasks import CurateTask, curate_shard
+from stages._common import HYDRA, fresh_dir, log, parallel_config, partition, plain, require_source
+
+
+@hydra.main(**HYDRA)
+def main(cfg: DictConfig) -> None:
+    source = require_source(cfg)
+    inputs = shard_paths(partition(cfg, "human_motion", source))
+    curated_dir = fresh_dir(partition(cfg, "curated_chunks", source))
+    report_dir = fresh_dir(partition(cfg, "chunk_report", source))
+    rejects_dir = fresh_dir(partition(cfg, "curate_rejects", source))
+    stats_dir = partition(cfg, "curation_stats", source)
+    config = build(CurationConfig, plain(cfg.curation))
+    tasks = [CurateTask(shard=i, in_path=str(p), curated_path=str(curated_dir / shard_name(i)),
+                        report_path=str(report_dir / shard_name(i)), config=config,
+                        body_model_dir=cfg.body_model.model_dir)
+             for i, p in enumerate(inputs)]
+    with executor(parallel_config(cfg)) as run:
+        results = run(curate_shard, tasks, f"curate {source}")
+    rejects = [row for r in results for row in r.rejects]
+    write_table(rejects_table(rejects), rejects_dir / shard_name(0), schema.REJECTS)
+    ingest_rejects = read_table(partition(cfg, "ingest_rejects", source) / shard_name(0),
+                                schema.REJECTS).num_rows
+    stats = {
+        "input_clips": sum(r.clips for r in results),
+        "input_frames": sum(r.frames for r in results),
+        "input_hours": sum(r.seconds for r in results) / 3600,
+        "chunks": sum(r.chunks for r in results),
+        "kept_chunks": sum(r.kept_chunks for r in results),
+        "kept_frames": sum(r.kept_frames for r in results),
+        "kept_hours": sum(r.kept_seconds for r in results) / 3600,
+        "rejections": {c: sum(r.rejections[c] for r in results) for c in CRITERIA},
+        "rejected_inputs": ingest_rejects + len(rejects),
+    }
+    write_json(stats_dir / "stats.json", stats)
+    log.info("curate %s: %d clips -> %d/%d chunks kept (%.3f of %.3f h), rejections %s", source,
+             stats["input_clips"], stats["kept_chunks"], stats["chunks"], stats["kept_hours"],
+             stats["input_hours"], stats["rejections"])
+
+
+if __name__ == "__main__":
+    main()
