@@ -144,8 +144,8 @@ sources:
         - 0.1
         - 0.2
         penetrate_depth:
-        - 0.08
-        - 0.15
+        - 0.18
+        - 0.3
         imbalance_shift:
         - 0.18
         - 0.28

@@ -13,6 +13,8 @@ from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from pipeline.body_models import get_body_model
 from pipeline.curation.criteria import CRITERIA
 from pipeline.curation.curate import CurationConfig, curate_clip
@@ -98,6 +100,9 @@ class CurateTask:
 
 @dataclass(frozen=True)
 class CurateResult:
+    """Counts of one shard. ``kept_seconds``: source time covered by kept chunks (overlaps once);
+    ``kept_chunk_seconds``: summed kept chunk durations (overlaps twice, what a trainer sees)."""
+
     shard: int
     clips: int
     frames: int
@@ -106,6 +111,7 @@ class CurateResult:
     kept_chunks: int
     kept_frames: int
     kept_seconds: float
+    kept_chunk_seconds: float
     rejections: dict[str, int]
     rejects: list[dict[str, str]]
 
@@ -113,6 +119,7 @@ class CurateResult:
 def curate_shard(task: CurateTask) -> CurateResult:
     motions = table_to_motions(read_table(task.in_path, schema.HUMAN_MOTION))
     chunks, rejects = [], []
+    covered_seconds = 0.0
     for motion in motions:
         try:
             pose = None
@@ -121,6 +128,10 @@ def curate_shard(task: CurateTask) -> CurateResult:
                 pose = get_body_model(motion.body_model or "anny", task.body_model_dir, gender).pose
             curated = curate_clip(motion, task.config, pose)
             chunks.extend((c, curated.ground_offset) for c in curated.chunks)
+            covered = np.zeros(motion.num_frames, dtype=bool)
+            for c in curated.chunks:
+                covered[c.start:c.start + c.motion.num_frames] |= c.kept
+            covered_seconds += covered.sum() / motion.fps
         except Exception as exc:  # noqa: BLE001 - recorded, the shard goes on
             rejects.append(reject_row("curate", motion.source_file, exc))
     kept = [(c, g) for c, g in chunks if c.kept]
@@ -130,7 +141,7 @@ def curate_shard(task: CurateTask) -> CurateResult:
     return CurateResult(
         shard=task.shard, clips=len(motions), frames=sum(m.num_frames for m in motions),
         seconds=sum(m.duration_s for m in motions), chunks=len(chunks), kept_chunks=len(kept),
-        kept_frames=sum(c.motion.num_frames for c, _ in kept),
-        kept_seconds=sum(c.motion.duration_s for c, _ in kept),
+        kept_frames=sum(c.motion.num_frames for c, _ in kept), kept_seconds=covered_seconds,
+        kept_chunk_seconds=sum(c.motion.duration_s for c, _ in kept),
         rejections={name: failed.get(name, 0) for name in CRITERIA}, rejects=rejects,
     )

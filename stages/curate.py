@@ -48,6 +48,7 @@ def main(cfg: DictConfig) -> None:
         "kept_chunks": sum(r.kept_chunks for r in results),
         "kept_frames": sum(r.kept_frames for r in results),
         "kept_hours": sum(r.kept_seconds for r in results) / 3600,
+        "kept_chunk_hours": sum(r.kept_chunk_seconds for r in results) / 3600,
         "rejections": {c: sum(r.rejections[c] for r in results) for c in CRITERIA},
         "rejected_inputs": ingest_rejects + len(rejects),
     }
@@ -55,6 +56,8 @@ def main(cfg: DictConfig) -> None:
     log.info("curate %s: %d clips -> %d/%d chunks kept (%.3f of %.3f h), rejections %s", source,
              stats["input_clips"], stats["kept_chunks"], stats["chunks"], stats["kept_hours"],
              stats["input_hours"], stats["rejections"])
+    for row in rejects:
+        log.warning("could not curate %s: %s: %s", row["source_file"], row["error_type"], row["problem"])
 
 
 if __name__ == "__main__":

@@ -1,7 +1,13 @@
 """Stage ``curation_summary``: gather per-source curation statistics into the metrics file
 ``metrics/curation.json`` (path from the catalog): ``{source: {input_clips, input_frames,
-input_hours, chunks, kept_chunks, kept_frames, kept_hours, rejections: {criterion: chunks},
-rejected_inputs}}``. A chunk failing several criteria counts once under each.
+input_hours, chunks, kept_chunks, kept_frames, kept_hours, kept_chunk_hours,
+rejections: {criterion: chunks}, rejected_inputs}}``.
+
+``kept_hours`` is the source time covered by kept chunks (overlaps counted once);
+``kept_chunk_hours`` sums kept chunk durations (the 0.5 s overlaps counted twice), and
+``kept_frames`` counts chunk frames likewise. A chunk failing several criteria counts once under
+each criterion in ``rejections``; ``rejected_inputs`` counts files or clips that could not be
+read or curated at all (see the rejects tables).
 """
 
 from __future__ import annotations

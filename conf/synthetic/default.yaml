@@ -13,7 +13,7 @@ magnitudes:
   jitter_root: 0.05
   jitter_joint: 0.015
   float_height: [0.10, 0.20]
-  penetrate_depth: [0.08, 0.15]
+  penetrate_depth: [0.18, 0.30]     # deeper than a running swing lifts the feet
   imbalance_shift: [0.18, 0.28]
   skate_amplitude: 0.10
   skate_frequency: 0.8

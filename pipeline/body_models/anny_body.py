@@ -102,11 +102,12 @@ class AnnyBody:
     def _pose_parameters(self, params: SmplParams, start: int, stop: int):
         torch = self._torch
         frames = stop - start
-        local = rotvec_to_matrix(np.concatenate(
-            [params.global_orient[start:stop, None], params.body_pose[start:stop]], axis=1))
+        local = np.ascontiguousarray(rotvec_to_matrix(np.concatenate(
+            [params.global_orient[start:stop, None], params.body_pose[start:stop]], axis=1)))
         pose = torch.eye(4).repeat(frames, self._bones, 1, 1)
         pose[:, self._joint_bones, :3, :3] = torch.as_tensor(local, dtype=torch.float32)
-        pose[:, 0, :3, 3] = torch.as_tensor(params.transl[start:stop], dtype=torch.float32)
+        pose[:, 0, :3, 3] = torch.as_tensor(np.ascontiguousarray(params.transl[start:stop]),
+                                            dtype=torch.float32)
         return pose
 
     def pose(self, params: SmplParams) -> PosedBody:

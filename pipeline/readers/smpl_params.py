@@ -14,6 +14,7 @@ Only the 21 body joints are used (hands, jaw and face do not touch the body join
 
 from __future__ import annotations
 
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -97,7 +98,7 @@ def read_smpl_params_motion(path: Path, clip_id: str, options: ReadOptions) -> H
         else:
             params, fps = _params_from_npy(name, np.load(path, allow_pickle=False).astype(np.float64),
                                            options)
-    except (ValueError, OSError, EOFError) as exc:
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
         if isinstance(exc, InputError):
             raise
         raise InputError(name, f"not a readable array file ({exc})") from exc

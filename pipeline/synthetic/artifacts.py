@@ -38,7 +38,7 @@ class ArtifactMagnitudes:
     jitter_root: float = 0.05
     jitter_joint: float = 0.015
     float_height: tuple[float, float] = (0.10, 0.20)
-    penetrate_depth: tuple[float, float] = (0.08, 0.15)
+    penetrate_depth: tuple[float, float] = (0.18, 0.30)
     imbalance_shift: tuple[float, float] = (0.18, 0.28)
     skate_amplitude: float = 0.10
     skate_frequency: float = 0.8

@@ -1,0 +1,121 @@
+"""Bad input: a clear error naming the file and the problem; the rest goes on; all recorded."""
+
+import numpy as np
+import pytest
+
+from pipeline.errors import InputError
+from pipeline.io import schema
+from pipeline.io.parquet import read_table
+from pipeline.io.tables import table_to_motions
+from pipeline.readers.positional import read_amc_motion, read_bvh_motion, read_joint_array_motion
+from pipeline.readers.options import ReadOptions
+from pipeline.readers.smpl_params import read_smpl_params_motion
+from pipeline.tasks import IngestTask, ingest_shard
+
+
+@pytest.fixture()
+def bvh_text(motions_dir):
+    return (motions_dir / "cmu_bvh" / "131_01.bvh").read_text()
+
+
+def _raises(fn, path, match):
+    with pytest.raises(InputError, match=match) as err:
+        fn()
+    assert err.value.path == str(path) and str(path) in str(err.value)
+
+
+def test_truncated_bvh(tmp_path, options, bvh_text):
+    path = tmp_path / "cut.bvh"
+    path.write_text(bvh_text[: len(bvh_text) * 2 // 3])
+    _raises(lambda: read_bvh_motion(path, "cut", options), path, "truncated")
+
+
+def test_malformed_bvh(tmp_path, options, bvh_text):
+    path = tmp_path / "bad.bvh"
+    path.write_text(bvh_text.replace("-5.4029", "oops", 1))
+    _raises(lambda: read_bvh_motion(path, "bad", options), path, "non-numeric")
+    path.write_text(bvh_text.replace("HIERARCHY", "HIERARCHIE", 1))
+    _raises(lambda: read_bvh_motion(path, "bad", options), path, "not a BVH")
+    path.write_bytes(b"\xff\xfe\x00binary")
+    _raises(lambda: read_bvh_motion(path, "bad", options), path, "not a text file")
+
+
+@pytest.mark.parametrize("frame_time,match", [("0.5", "unsupported frame rate 2 Hz"),
+                                              ("0", "unsupported frame time")])
+def test_unsupported_frame_rate(tmp_path, options, bvh_text, frame_time, match):
+    path = tmp_path / "slow.bvh"
+    path.write_text(bvh_text.replace("Frame Time: .0083333", f"Frame Time: {frame_time}"))
+    _raises(lambda: read_bvh_motion(path, "slow", options), path, match)
+
+
+def test_single_frame_and_empty_bvh(tmp_path, options, bvh_text):
+    head, _, data = bvh_text.partition("Frame Time: .0083333")
+    one = tmp_path / "one.bvh"
+    one.write_text(head.replace("Frames: 994", "Frames: 1") + "Frame Time: .0083333\n"
+                   + data.strip().splitlines()[0] + "\n")
+    _raises(lambda: read_bvh_motion(one, "one", options), one, "1 frame")
+    empty = tmp_path / "empty.bvh"
+    empty.write_text(head.replace("Frames: 994", "Frames: 0") + "Frame Time: .0083333\n")
+    _raises(lambda: read_bvh_motion(empty, "empty", options), empty, "0 frame")
+
+
+def test_truncated_and_malformed_amc(tmp_path, motions_dir, options):
+    (tmp_path / "02.asf").write_bytes((motions_dir / "cmu_asfamc" / "02.asf").read_bytes())
+    text = (motions_dir / "cmu_asfamc" / "02_01.amc").read_text()
+    cut = tmp_path / "02_01.amc"
+    cut.write_text("\n".join(text.splitlines()[:500]) + "\n")
+    _raises(lambda: read_amc_motion(cut, "cut", options), cut, "truncated")
+    odd = tmp_path / "02_02.amc"
+    odd.write_text(text.replace("lfemur", "lfemurx", 1))
+    _raises(lambda: read_amc_motion(odd, "odd", options), odd, "lfemurx")
+    lonely = tmp_path / "lonely" / "77_01.amc"
+    lonely.parent.mkdir()
+    lonely.write_text(text)
+    _raises(lambda: read_amc_motion(lonely, "x", options), lonely, "no ASF skeleton")
+
+
+def test_nan_frames_and_wrong_shapes(tmp_path, motions_dir, skeleton_maps):
+    joints = np.load(motions_dir / "humanml3d" / "new_joints_012314.npy")
+    joints[40, 3, 1] = np.nan
+    path = tmp_path / "nan.npy"
+    np.save(path, joints)
+    opts = ReadOptions(skeleton_maps=skeleton_maps, skeleton_map="smpl22")
+    _raises(lambda: read_joint_array_motion(path, "nan", opts), path, "NaN.*frame 40")
+    np.save(path, joints[:, :, :2])
+    _raises(lambda: read_joint_array_motion(path, "flat", opts), path, "shape")
+    path.write_bytes(b"not a numpy file")
+    _raises(lambda: read_joint_array_motion(path, "junk", opts), path, "not a readable")
+
+
+def test_smpl_params_nan_zero_length_and_corrupt_npz(tmp_path, motions_dir, options):
+    kick = np.load(motions_dir / "phuma_smplx" / "kick.npy")
+    nan = kick.copy()
+    nan[7, 10] = np.nan
+    path = tmp_path / "nan.npy"
+    np.save(path, nan)
+    _raises(lambda: read_smpl_params_motion(path, "nan", options), path, "NaN.*frame 7")
+    np.save(path, kick[:0])
+    _raises(lambda: read_smpl_params_motion(path, "empty", options), path, "0 frame")
+    npz = tmp_path / "broken.npz"
+    npz.write_bytes(b"PK\x03\x04 truncated zip")
+    _raises(lambda: read_smpl_params_motion(npz, "broken", options), npz, "not a readable")
+    np.savez(npz, poses=np.zeros((10, 66)))
+    _raises(lambda: read_smpl_params_motion(npz, "notrans", options), npz, "lacks \\['trans'\\]")
+
+
+def test_ingest_goes_on_and_records_every_rejection(tmp_path, motions_dir, options, bvh_text):
+    good = motions_dir / "cmu_bvh" / "131_03.bvh"
+    cut = tmp_path / "cut.bvh"
+    cut.write_text(bvh_text[:5000])
+    odd = tmp_path / "odd.bvh"
+    odd.write_text(bvh_text.replace("LeftKnee", "Knee_L"))
+    task = IngestTask(shard=0, out_path=str(tmp_path / "out" / "part-00000.parquet"), reader="bvh",
+                      files=((str(cut), "cut"), (str(good), "good"), (str(odd), "odd")),
+                      options=options)
+    result = ingest_shard(task)
+    assert result.clips == 1
+    assert [(r["source_file"], r["error_type"]) for r in result.rejects] == [
+        (str(cut), "InputError"), (str(odd), "InputError")]
+    assert "truncated" in result.rejects[0]["problem"] and "Knee_L" in result.rejects[1]["problem"]
+    written = table_to_motions(read_table(task.out_path, schema.HUMAN_MOTION))
+    assert [m.clip_id for m in written] == ["good"]

@@ -1,0 +1,30 @@
+import pytest
+import yaml
+
+from pipeline.config import build
+from pipeline.curation.curate import CurationConfig
+from pipeline.synthetic import SyntheticConfig
+from stages.compose import composed_params
+from tests.conftest import ROOT
+
+
+def test_committed_params_yaml_is_the_composition_of_conf():
+    """dvc repro reads params.yaml: it must equal what `dvc exp run` composes from conf/."""
+    assert (ROOT / "params.yaml").read_text() == composed_params([]), \
+        "params.yaml is stale: run `python -m stages.compose`"
+
+
+def test_configs_build_the_library_dataclasses():
+    params = yaml.safe_load(composed_params(["dataset=shared"]))
+    assert build(CurationConfig, params["curation"]) == CurationConfig()
+    synthetic = yaml.safe_load(composed_params([]))["sources"]["synthetic"]["generator"]
+    synthetic.pop("sole")
+    assert build(SyntheticConfig, synthetic).magnitudes.penetrate_depth == (0.18, 0.30)
+    assert set(params["sources"]) == {"cmu_bvh", "cmu_asfamc", "phuma_smplx", "humanml3d",
+                                      "holosoma_climb"}
+    assert params["sources"]["cmu_bvh"]["path"] == params["catalog"]["datasets"]["cmu_bvh"]["path"]
+
+
+def test_typos_in_config_fail_loudly():
+    with pytest.raises(KeyError, match="root_jerk_mx"):
+        build(CurationConfig, {"thresholds": {"root_jerk_mx": 40}})

@@ -1,0 +1,135 @@
+"""Each curation step on hand-made inputs with known answers."""
+
+import numpy as np
+import pytest
+
+from pipeline.curation.base_of_support import support_distance
+from pipeline.curation.chunking import chunk_bounds
+from pipeline.curation.contacts import ContactConfig, contact_labels, contact_scores
+from pipeline.curation.criteria import Thresholds, chunk_measures, frame_measures
+from pipeline.curation.filtering import FilterConfig, filter_params
+from pipeline.curation.ground import estimate_ground
+from pipeline.motion import SmplParams
+from pipeline.rotations import quat_to_matrix, rotvec_to_matrix, rotvec_to_quat
+from pipeline.skeleton import BASE_OF_SUPPORT_JOINTS, PELVIS, SPINE1
+
+
+@pytest.mark.parametrize("frames,expected", [
+    (29, []), (30, [30]), (134, [134]), (135, [120, 30]), (224, [120, 119]), (240, [120, 120, 30]),
+])
+def test_chunk_lengths_match_the_reference_rule(frames, expected):
+    bounds = chunk_bounds(frames, 120, 15, 30)
+    assert [b - a for a, b in bounds] == expected
+    assert all(a == 105 * k for k, (a, _) in enumerate(bounds))
+
+
+def _feet_at(heights: np.ndarray) -> np.ndarray:
+    """Foot points (T, 4, 22, 3): every point of a frame at that frame's height."""
+    feet = np.zeros((len(heights), 4, 22, 3))
+    feet[..., 2] = heights[:, None, None]
+    return feet
+
+
+def test_ground_estimate_is_unbiased_on_clean_contacts():
+    rng = np.random.default_rng(1)
+    g = 0.137
+    stance = np.full(300, g)
+    swing = g + rng.uniform(0.0, 0.2, 200)  # feet in the air
+    heights = np.concatenate([stance, swing])
+    assert abs(estimate_ground(_feet_at(heights)) - g) < 1e-9
+    noisy = np.concatenate([g + rng.normal(0.0, 0.004, 300), swing])
+    assert abs(estimate_ground(_feet_at(noisy)) - g) < 0.002
+
+
+def test_ground_estimate_follows_the_majority_level():
+    heights = np.concatenate([np.full(400, 0.0), np.full(100, -0.12)])  # a short sunk segment
+    assert abs(estimate_ground(_feet_at(heights))) < 1e-9
+
+
+def test_contact_scores_and_labels():
+    feet = np.zeros((4, 4, 22, 3))
+    feet[0, 0, :, 2] = 0.0          # planted
+    feet[1, 0, 5:11, 2] = 0.02      # half in band, the lowest point on the ground
+    feet[1, 0, 11:, 2] = 0.05
+    feet[2, 0, :, 2] = 0.015        # all in band but lifted 1.5 cm: scored, not labelled
+    feet[3, 0, :, 2] = -0.05        # sunk: points below the band do not count
+    feet[:, 1:, :, 2] = 0.3
+    scores = contact_scores(feet, 0.025)
+    assert np.allclose(scores[:, 0], [1.0, 0.5, 1.0, 0.0])
+    assert np.all(scores[:, 1:] == 0)
+    labels = contact_labels(feet, scores, ContactConfig())
+    assert labels[:, 0].tolist() == [True, True, False, False]
+
+
+def test_base_of_support_distance():
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]])[None].repeat(4, 0)
+    points = np.array([[0.5, 0.5], [2.0, 0.5], [-1.0, -1.0], [0.0, 0.5]])
+    assert np.allclose(support_distance(points, square), [0.0, 1.0, np.sqrt(2), 0.0])
+    line = np.array([[0, 0], [1, 0], [2, 0], [3, 0.0]])[None]  # degenerate: collinear feet
+    assert np.allclose(support_distance(np.array([[1.5, 0.3]]), line), 0.3)
+
+
+def _clip(frames=120, fps=30.0):
+    joints = np.zeros((frames, 22, 3))
+    joints[:, BASE_OF_SUPPORT_JOINTS, :2] = [[0.0, 0.1], [0.0, -0.1], [0.15, 0.1], [0.15, -0.1]]
+    joints[:, PELVIS] = [0.05, 0.0, 0.9]
+    joints[:, SPINE1] = [0.05, 0.0, 1.0]
+    feet = np.zeros((frames, 4, 22, 3))
+    return joints, feet, np.ones((frames, 4), np.float32), np.ones((frames, 4), bool), fps
+
+
+def _measures(joints, feet, scores, labels, fps):
+    return chunk_measures(frame_measures(joints, feet, scores, labels, fps), 0, len(joints))
+
+
+def test_each_criterion_on_a_hand_made_chunk():
+    joints, feet, scores, labels, fps = _clip()
+    base = _measures(joints, feet, scores, labels, fps)
+    assert base["root_jerk"] == 0 and base["foot_contact"] == 1.0
+    assert base["pelvis_bos"] == 0 and base["spine1_bos"] == 0 and base["foot_skating"] == 0
+    assert all(Thresholds().passes(base).values())
+
+    t = np.arange(120) / fps
+    jerky = joints.copy()
+    jerky[:, PELVIS, 0] += 10.0 * t**3  # third derivative 60 m/s^3 everywhere
+    m = _measures(jerky, feet, scores, labels, fps)
+    assert np.isclose(m["root_jerk"], 60.0) and not Thresholds().passes(m)["root_jerk"]
+
+    low = joints.copy()
+    low[:60, PELVIS, 2] = 0.55
+    m = _measures(low, feet, scores, labels, fps)
+    assert np.isclose(m["pelvis_min_height"], 0.55) and not Thresholds().passes(m)["pelvis_min_height"]
+    high = joints.copy()
+    high[-1, PELVIS, 2] = 1.6
+    assert not Thresholds().passes(_measures(high, feet, scores, labels, fps))["pelvis_max_height"]
+
+    off = joints.copy()
+    off[:, PELVIS, 0] = 0.15 + 0.08  # 8 cm ahead of the toes
+    off[:, SPINE1, 0] = 0.15 + 0.10
+    m = _measures(off, feet, scores, labels, fps)
+    assert np.isclose(m["pelvis_bos"], 0.08) and np.isclose(m["spine1_bos"], 0.10)
+    verdict = Thresholds().passes(m)
+    assert not verdict["pelvis_bos"] and verdict["spine1_bos"]
+
+    half = scores.copy()
+    half[:, :] = 0.5
+    m = _measures(joints, feet, half, labels, fps)
+    assert np.isclose(m["foot_contact"], 0.5) and not Thresholds().passes(m)["foot_contact"]
+
+    sliding = feet.copy()
+    sliding[..., 0] += 0.3 * t[:, None, None]  # planted regions moving at 0.3 m/s
+    assert np.isclose(_measures(joints, sliding, scores, labels, fps)["foot_skating"], 0.3)
+
+
+def test_parameter_filter_treats_rotations_as_rotations():
+    """A body part spinning through pi: filtering axis-angle components would fold the motion
+    back at the wrap; the quaternion filter keeps it on the spin."""
+    frames = 150
+    angle = np.linspace(0.0, 2.0 * np.pi, frames)
+    pose = np.zeros((frames, 21, 3))
+    pose[:, 0, 1] = angle
+    rotvec = rotvec_to_quat(pose)
+    params = SmplParams(np.zeros((frames, 3)), np.zeros((frames, 3)), pose, None, "neutral", "y")
+    out = filter_params(params, 30.0, FilterConfig())
+    err = np.linalg.norm(rotvec_to_matrix(out.body_pose[:, 0]) - quat_to_matrix(rotvec[:, 0]), axis=(1, 2))
+    assert err[10:-10].max() < 1e-3

@@ -1,0 +1,90 @@
+"""DVC orchestration on a throw-away copy of the repository: repro, no-op, incrementality, exps."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT, SHARED
+
+pytestmark = pytest.mark.slow
+
+
+def run(cmd: list[str], cwd: Path) -> str:
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ['PATH']}",
+           "PHUMA_SHARED": str(SHARED)}
+    out = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True)
+    assert out.returncode == 0, f"{' '.join(cmd)} failed:\n{out.stdout}\n{out.stderr}"
+    return out.stdout + out.stderr
+
+
+@pytest.fixture(scope="module")
+def repo(tmp_path_factory) -> Path:
+    """The working tree's tracked and untracked (not ignored) files, committed in a new repo."""
+    dest = tmp_path_factory.mktemp("repo")
+    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"],
+                           cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    for name in files:
+        src = ROOT / name
+        if src.is_file() or src.is_symlink():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / name, follow_symlinks=False)
+    for args in (["init", "-q"], ["add", "-A"], ["-c", "user.name=t", "-c", "user.email=t@t",
+                                                  "commit", "-qm", "copy"]):
+        run(["git", *args], dest)
+    return dest
+
+
+def _ran(log: str) -> set[str]:
+    return {line.split("'")[1] for line in log.splitlines() if line.startswith("Running stage")}
+
+
+def test_repro_noop_and_incremental_rerun(repo):
+    first = run(["dvc", "repro"], repo)
+    assert _ran(first) == {"ingest@synthetic", "curate@synthetic", "curation_summary"}
+    metrics = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
+    assert metrics["input_clips"] == 32 and 0 < metrics["kept_chunks"] < metrics["chunks"]
+    assert sum(metrics["rejections"].values()) > 0
+
+    second = run(["dvc", "repro"], repo)
+    assert _ran(second) == set() and "Data and pipelines are up to date" in second
+
+    conf = repo / "conf" / "curation" / "default.yaml"
+    conf.write_text(conf.read_text().replace("root_jerk_max: 50.0", "root_jerk_max: 20.0"))
+    run([sys.executable, "-m", "stages.compose"], repo)
+    third = run(["dvc", "repro"], repo)
+    assert _ran(third) == {"curate@synthetic", "curation_summary"}
+    stricter = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
+    assert stricter["rejections"]["root_jerk"] > metrics["rejections"]["root_jerk"]
+    assert stricter["input_clips"] == metrics["input_clips"]
+
+
+def test_dvc_exp_run_with_a_hydra_override(repo):
+    run(["git", "checkout", "-q", "--", "conf", "params.yaml"], repo)
+    run(["dvc", "repro"], repo)
+    out = run(["dvc", "exp", "run", "-S", "curation.thresholds.foot_contact_min=0.9"], repo)
+    assert "curate@synthetic" in out and "ingest@synthetic" not in _ran(out)
+    params = (repo / "params.yaml").read_text()
+    assert "foot_contact_min: 0.9" in params
+    shown = run(["dvc", "exp", "show", "--json"], repo)
+    assert "foot_contact_min" in shown
+
+
+def test_one_line_switch_to_the_real_samples(repo):
+    """`dvc exp run -S dataset=shared` runs the same stages over every sample in ../shared."""
+    run(["git", "checkout", "-q", "--", "conf", "params.yaml"], repo)
+    out = run(["dvc", "exp", "run", "-S", "dataset=shared"], repo)
+    sources = {"cmu_bvh", "cmu_asfamc", "phuma_smplx", "humanml3d", "holosoma_climb"}
+    assert {f"ingest@{s}" for s in sources} <= _ran(out)
+    metrics = json.loads((repo / "metrics" / "curation.json").read_text())
+    assert set(metrics) == sources
+    expected_clips = {"cmu_bvh": 5, "cmu_asfamc": 11, "phuma_smplx": 1, "humanml3d": 1,
+                      "holosoma_climb": 5}
+    for source, stats in metrics.items():
+        assert stats["input_clips"] == expected_clips[source] and stats["rejected_inputs"] == 0
+        assert stats["chunks"] > 0
+    assert sum(s["kept_chunks"] for s in metrics.values()) > 0

@@ -1,0 +1,83 @@
+import numpy as np
+import pandas as pd
+import pyarrow.compute as pc
+import pytest
+
+from pipeline.curation.curate import CurationConfig, curate_clip
+from pipeline.foot_geometry import SoleModel
+from pipeline.io import schema
+from pipeline.io.parquet import read_partitioned, read_table, write_table
+from pipeline.io.tables import (
+    chunk_report_table, chunks_to_table, frames_column, frames_values, motions_to_table,
+    table_to_motions,
+)
+from pipeline.motion import SmplParams
+from pipeline.synthetic import SyntheticConfig, clip_specs, generate
+
+
+@pytest.fixture(scope="module")
+def motions():
+    cfg = SyntheticConfig(clips_per_kind=1)
+    return [generate(s, cfg, SoleModel()) for s in clip_specs(cfg)[:4]]
+
+
+def test_frames_column_round_trip_with_nulls():
+    arrays = [np.arange(6, dtype=np.float32).reshape(2, 3), None, np.ones((1, 3), np.float32)]
+    back = frames_values(frames_column(arrays, 3), 3)
+    assert np.array_equal(back[0], arrays[0]) and back[1] is None and np.array_equal(back[2], arrays[2])
+
+
+def test_human_motion_round_trip(tmp_path, motions):
+    m0 = motions[0]
+    t = m0.num_frames
+    with_params = m0.replace(params=SmplParams(
+        np.random.default_rng(0).normal(size=(t, 3)), np.zeros((t, 3)), np.zeros((t, 21, 3)),
+        np.arange(10.0), "female", "y"), body_model="anny",
+        global_rot=np.tile(np.array([1, 0, 0, 0], np.float32), (t, 22, 1)))
+    clips = [with_params] + motions[1:]
+    path = tmp_path / "part-00000.parquet"
+    write_table(motions_to_table(clips), path, schema.HUMAN_MOTION)
+    back = table_to_motions(read_table(path, schema.HUMAN_MOTION))
+    for a, b in zip(clips, back):
+        assert a.clip_id == b.clip_id and np.array_equal(a.joints, b.joints)
+        assert np.array_equal(a.foot_points, b.foot_points)
+        assert np.array_equal(a.truth.contacts, b.truth.contacts) and a.truth.artifacts == b.truth.artifacts
+    assert np.allclose(back[0].params.transl, with_params.params.transl, atol=1e-6)
+    assert back[0].params.gender == "female" and back[1].params is None and back[1].global_rot is None
+
+
+def test_writes_are_deterministic_and_atomic(tmp_path, motions):
+    table = motions_to_table(motions)
+    a, b = tmp_path / "a" / "part-00000.parquet", tmp_path / "b" / "part-00000.parquet"
+    write_table(table, a, schema.HUMAN_MOTION)
+    write_table(table, b, schema.HUMAN_MOTION)
+    assert a.read_bytes() == b.read_bytes()
+    assert sorted(p.name for p in a.parent.iterdir()) == ["part-00000.parquet"]  # no temp file left
+
+
+def test_schema_is_enforced(tmp_path, motions):
+    table = motions_to_table(motions).drop_columns(["gt_ground_z"])
+    with pytest.raises(schema.SchemaError, match="columns"):
+        write_table(table, tmp_path / "x.parquet", schema.HUMAN_MOTION)
+    assert not (tmp_path / "x.parquet").exists()
+    with pytest.raises(schema.SchemaError, match="human_motion"):
+        write_table(motions_to_table(motions), tmp_path / "y.parquet", schema.CURATED_CHUNK)
+
+
+def test_pandas_can_ask_why_a_chunk_was_dropped(tmp_path, motions):
+    pairs = [(c, cur.ground_offset) for m in motions
+             for cur in [curate_clip(m, CurationConfig())] for c in cur.chunks]
+    root = tmp_path / "chunk_report"
+    write_table(chunk_report_table(pairs), root / "source=synthetic" / "part-00000.parquet",
+                schema.CHUNK_REPORT)
+    write_table(chunks_to_table([p for p in pairs if p[0].kept]),
+                tmp_path / "curated" / "source=synthetic" / "part-00000.parquet", schema.CURATED_CHUNK)
+    df = pd.read_parquet(root, filters=[("source", "=", "synthetic"), ("kept", "=", False)])
+    assert len(df) == sum(not c.kept for c, _ in pairs) > 0
+    assert set(df.reject_reasons.str.split(",").explode()) <= set(schema.MEASURES)
+    assert (~df.filter(like="pass_").all(axis=1)).all()
+    table = read_partitioned(tmp_path / "curated", schema.CURATED_CHUNK,
+                             filters=pc.field("source") == "synthetic")
+    assert table.num_rows == sum(c.kept for c, _ in pairs)
+    joints = np.stack(table.column("joints")[0].as_py()).reshape(-1, 22, 3)
+    assert joints.shape[0] == table.column("num_frames")[0].as_py()

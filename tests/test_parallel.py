@@ -1,0 +1,25 @@
+"""Per-shard work through dask.distributed gives the same bytes as in-process work."""
+
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.parallel import ParallelConfig, executor
+from pipeline.tasks import ingest_shard
+from stages.compose import composed_params
+from stages.ingest import ingest_tasks
+
+
+@pytest.mark.slow
+def test_two_dask_workers_write_identical_shards(tmp_path):
+    cfg = OmegaConf.create(composed_params(["sources.synthetic.generator.clips_per_kind=2"]))
+    outputs = {}
+    for workers in (0, 2):
+        out = tmp_path / f"w{workers}"
+        out.mkdir()
+        tasks = ingest_tasks(cfg, "synthetic", out)
+        assert len(tasks) == 2
+        with executor(ParallelConfig(workers=workers, progress=False)) as run:
+            results = run(ingest_shard, tasks, "test")
+        assert [r.shard for r in results] == [0, 1]
+        outputs[workers] = {p.name: p.read_bytes() for p in sorted(out.iterdir())}
+    assert outputs[0] == outputs[2] and len(outputs[0]) == 2

@@ -1,0 +1,155 @@
+import re
+
+import numpy as np
+import pytest
+import yaml
+
+from pipeline.errors import InputError
+from pipeline.readers.bvh import read_bvh
+from pipeline.readers.options import ReadOptions
+from pipeline.readers.positional import read_bvh_motion
+from pipeline.readers.skeleton_map import choose_skeleton_map, load_skeleton_maps
+from pipeline.skeleton import JOINT_INDEX as J
+from tests.conftest import ROOT
+
+CMU = [("131_01", "cmu_3dsmax"), ("131_02", "cmu_3dsmax"), ("131_03", "cmu_3dsmax"),
+       ("01_01", "cmu_motionbuilder"), ("12_01", "cmu_motionbuilder")]
+
+
+def _length(j, a, b):
+    return np.linalg.norm(j[:, J[a]] - j[:, J[b]], axis=-1)
+
+
+def check_plausible_human(m):
+    """Shared sanity checks of a canonical clip: Z-up, metres, left is left, rigid bones."""
+    j = m.joints
+    assert j.shape[1:] == (22, 3) and m.foot_points.shape[1:] == (4, 22, 3)
+    assert np.mean(j[:, J["neck"], 2] > j[:, J["pelvis"], 2]) > 0.6  # Z is up
+    left = j[:, J["left_hip"]] - j[:, J["right_hip"]]
+    forward = np.cross(left, [0.0, 0.0, 1.0])  # left x up = forward in a right-handed Z-up frame
+    for side in ("left", "right"):
+        ankle_z = j[:, J[f"{side}_ankle"], 2]
+        planted = ankle_z <= np.percentile(ankle_z, 30)  # stance frames: the foot is near flat
+        toe = j[:, J[f"{side}_foot"]] - j[:, J[f"{side}_ankle"]]
+        assert np.mean(np.sum(toe * forward, -1)[planted] > 0) > 0.9  # toes ahead: not mirrored
+        thigh = _length(j, f"{side}_knee", f"{side}_hip")
+        assert thigh.std() < 0.003 and 0.3 < thigh.mean() < 0.55  # metres, rigid
+    size = sum(_length(j, a, b).mean() for a, b in [("left_ankle", "left_knee"), ("left_knee", "left_hip"),
+               ("left_hip", "pelvis"), ("pelvis", "neck"), ("neck", "head")])
+    assert 1.1 < size < 1.9  # ankle-to-head chain of an adult, in metres
+
+
+@pytest.mark.parametrize("name,dialect", CMU)
+def test_cmu_bvh_dialects_are_detected_and_read(motions_dir, options, name, dialect):
+    path = motions_dir / "cmu_bvh" / f"{name}.bvh"
+    raw = read_bvh(path)
+    assert np.isclose(raw.fps, 120.0, rtol=1e-4)
+    chosen = choose_skeleton_map(raw.names, options.skeleton_maps, "auto", "bvh", str(path))
+    assert chosen.name == dialect
+    m = read_bvh_motion(path, name, options)
+    assert m.fps == 30.0 and np.isclose(m.source_fps, 120.0, rtol=1e-4)
+    assert m.num_frames == (raw.positions.shape[0] - 1) // 4 + 1
+    check_plausible_human(m)
+
+
+def test_mixed_crlf_file_reads_like_lf(motions_dir, options, tmp_path):
+    source = motions_dir / "cmu_bvh" / "12_01.bvh"
+    assert b"\r\n" in source.read_bytes()
+    lf = tmp_path / "12_01.bvh"
+    lf.write_bytes(source.read_bytes().replace(b"\r\n", b"\n"))
+    a = read_bvh_motion(source, "a", options)
+    b = read_bvh_motion(lf, "b", options)
+    assert np.array_equal(a.joints, b.joints)
+
+
+def _as_lafan1(text: str) -> str:
+    """A CMU MotionBuilder-dialect BVH rewritten as LAFAN1 writes files: LAFAN1 joint names,
+    centimetres, and six channels (position + rotation) on every joint."""
+    rename = {"LeftToeBase": "LeftToe", "RightToeBase": "RightToe", "Neck": "Spine2",
+              "Neck1": "Neck"}
+    scale = 0.056444 * 100.0
+    lines = text.splitlines()
+    out: list[str] = []
+    channels: list[int] = []
+    joint_offsets: list[list[float]] = []  # per channel line (End Sites have no CHANNELS)
+    for line in lines:
+        tokens = line.split()
+        if tokens and tokens[0] in ("ROOT", "JOINT"):
+            line = line.replace(tokens[1], rename.get(tokens[1], tokens[1]))
+        if tokens and tokens[0] == "OFFSET":
+            offset = [float(t) * scale for t in tokens[1:]]
+            line = "OFFSET " + " ".join(f"{v:.6f}" for v in offset)
+        if tokens and tokens[0] == "CHANNELS":
+            channels.append(int(tokens[1]))
+            joint_offsets.append(offset)
+            if tokens[1] == "3":
+                line = "CHANNELS 6 Xposition Yposition Zposition " + " ".join(tokens[2:])
+        out.append(line)
+        if tokens and tokens[0] == "MOTION":
+            break
+    header = len(out)
+    out += lines[header:header + 2]
+    for line in lines[header + 2:]:
+        values = [float(v) for v in line.split()]
+        row, col = [], 0
+        for j, count in enumerate(channels):
+            if count == 6:
+                row += [v * scale for v in values[col:col + 3]] + values[col + 3:col + 6]
+            else:
+                row += joint_offsets[j] + values[col:col + 3]
+            col += count
+        out.append(" ".join(f"{v:.5f}" for v in row))
+    return "\n".join(out) + "\n"
+
+
+def test_lafan1_dialect_with_position_channels_and_centimetres(motions_dir, options, tmp_path):
+    source = motions_dir / "cmu_bvh" / "01_01.bvh"
+    text = source.read_text()
+    # keep the test quick: the first 400 frames
+    head, _, data = text.partition("Frame Time:")
+    rows = data.splitlines()
+    text = re.sub(r"Frames:\s*\d+", "Frames: 400", head) + "Frame Time:" + "\n".join(rows[:401]) + "\n"
+    cmu = tmp_path / "cmu.bvh"
+    cmu.write_text(text)
+    lafan = tmp_path / "lafan.bvh"
+    lafan.write_text(_as_lafan1(text))
+    raw = read_bvh(lafan)
+    assert choose_skeleton_map(raw.names, options.skeleton_maps, "auto", "bvh", "x").name == "lafan1"
+    a = read_bvh_motion(cmu, "cmu", options)
+    b = read_bvh_motion(lafan, "lafan", options)
+    same = [J[n] for n in ("pelvis", "left_hip", "right_knee", "left_ankle", "right_foot", "spine1",
+                           "spine2", "neck", "head", "left_collar", "right_shoulder", "left_elbow",
+                           "right_wrist")]
+    assert np.abs(a.joints[:, same] - b.joints[:, same]).max() < 1e-4
+
+
+def test_user_skeleton_map_needs_no_code(motions_dir, skeleton_maps, tmp_path):
+    """A user's own dialect is a YAML file in a directory of their choice."""
+    text = (motions_dir / "cmu_bvh" / "131_03.bvh").read_text()
+    renamed = re.sub(r"\b(JOINT|ROOT) (\w+)", lambda m: f"{m.group(1)} studio_{m.group(2)}", text)
+    (tmp_path / "hop.bvh").write_text(renamed)
+    base = yaml.safe_load((ROOT / "conf/skeletons/cmu_3dsmax.yaml").read_text())
+
+    def prefixed(spec):
+        return f"studio_{spec}" if isinstance(spec, str) else {f"studio_{k}": v for k, v in spec.items()}
+
+    user_dir = tmp_path / "maps"
+    user_dir.mkdir()
+    (user_dir / "studio.yaml").write_text(yaml.safe_dump({
+        "name": "my_studio", "format": "bvh", "units_to_metres": 0.056444, "up_axis": "y",
+        "sole": base["sole"], "joints": {k: prefixed(v) for k, v in base["joints"].items()}}))
+    maps = load_skeleton_maps([ROOT / "conf/skeletons", user_dir])
+    m = read_bvh_motion(tmp_path / "hop.bvh", "hop", ReadOptions(skeleton_maps=maps))
+    ref = read_bvh_motion(motions_dir / "cmu_bvh" / "131_03.bvh", "hop",
+                          ReadOptions(skeleton_maps=skeleton_maps))
+    assert np.allclose(m.joints, ref.joints, atol=1e-6)
+    assert np.allclose(m.foot_points, ref.foot_points, atol=1e-6)
+
+
+def test_unknown_joint_names_are_rejected_with_the_names(motions_dir, options, tmp_path):
+    text = (motions_dir / "cmu_bvh" / "131_01.bvh").read_text()
+    bad = tmp_path / "odd.bvh"
+    bad.write_text(text.replace("LeftKnee", "KneeOfTheLeftLeg"))
+    with pytest.raises(InputError, match="unknown joint names") as err:
+        read_bvh_motion(bad, "odd", options)
+    assert err.value.path == str(bad) and "KneeOfTheLeftLeg" in err.value.problem

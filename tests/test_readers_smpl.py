@@ -1,0 +1,100 @@
+import numpy as np
+import pytest
+
+from pipeline.errors import InputError
+from pipeline.frames import Y_UP_TO_Z_UP
+from pipeline.readers.smpl_params import read_smpl_params_motion
+from pipeline.rotations import matrix_to_quat, quat_to_rotvec, rotvec_to_matrix
+from tests.test_readers_bvh import check_plausible_human
+
+pytestmark = pytest.mark.slow  # poses through the Anny body model
+
+
+@pytest.fixture(scope="module")
+def kick(motions_dir):
+    return np.load(motions_dir / "phuma_smplx" / "kick.npy").astype(np.float64)
+
+
+@pytest.fixture(scope="module")
+def kick_motion(motions_dir):
+    from pipeline.readers.options import ReadOptions
+
+    return read_smpl_params_motion(motions_dir / "phuma_smplx" / "kick.npy", "kick", ReadOptions())
+
+
+def test_phuma_layout_through_anny(kick, kick_motion):
+    m = kick_motion
+    assert m.num_frames == kick.shape[0] == 146 and m.fps == 30.0
+    assert m.body_model == "anny" and m.params is not None and m.params.up_axis == "y"
+    assert m.global_rot is not None and m.global_rot.shape == (146, 22, 4)
+    check_plausible_human(m)
+    # the kick: the left knee bends to about 2.6 rad; the foot rises far above the other
+    left, right = m.joints[:, 10, 2], m.joints[:, 11, 2]
+    assert (left - right).max() > 0.3
+
+
+def test_betas_column_is_read(kick, kick_motion, tmp_path, options):
+    betas = np.linspace(-1, 1, 10)
+    path = tmp_path / "kick79.npy"
+    np.save(path, np.concatenate([kick, np.tile(betas, (len(kick), 1))], axis=1).astype(np.float32))
+    m = read_smpl_params_motion(path, "kick79", options)
+    assert np.allclose(m.params.betas, betas, atol=1e-6)
+    assert np.allclose(m.joints, kick_motion.joints, atol=1e-5)  # Anny has no betas (documented)
+
+
+def test_motion_x_layout_equals_phuma_layout(kick, kick_motion, tmp_path, options):
+    mx = np.zeros((len(kick), 322), np.float32)
+    mx[:, 0:3], mx[:, 3:66], mx[:, 309:312] = kick[:, 3:6], kick[:, 6:69], kick[:, 0:3]
+    mx[:, 66:156] = 0.3  # hands do not move body joints or feet
+    path = tmp_path / "motionx.npy"
+    np.save(path, mx)
+    m = read_smpl_params_motion(path, "mx", options)
+    assert np.allclose(m.joints, kick_motion.joints, atol=1e-5)
+    assert np.allclose(m.foot_points, kick_motion.foot_points, atol=1e-5)
+
+
+@pytest.mark.parametrize("width", [156, 165])
+def test_amass_npz_in_z_up_equals_the_y_up_file(kick, kick_motion, tmp_path, options, width):
+    """AMASS stores Z-up worlds: the same motion stood up by the Y->Z rotation must give the
+    same canonical joints, foot points and global rotations as the Y-up file."""
+    c = Y_UP_TO_Z_UP
+    root = quat_to_rotvec(matrix_to_quat(c @ rotvec_to_matrix(kick[:, 3:6])))
+    poses = np.zeros((len(kick), width))
+    poses[:, 0:3], poses[:, 3:66] = root, kick[:, 6:69]
+    path = tmp_path / "amass.npz"
+    np.savez(path, poses=poses, trans=kick[:, 0:3] @ c.T, betas=np.zeros(16),
+             gender=np.array("neutral"), mocap_framerate=np.array(30.0))
+    m = read_smpl_params_motion(path, "amass", options)
+    assert m.params.up_axis == "z"
+    assert np.allclose(m.joints, kick_motion.joints, atol=1e-4)
+    assert np.allclose(m.foot_points, kick_motion.foot_points, atol=1e-4)
+    assert np.allclose(np.abs(np.sum(m.global_rot * kick_motion.global_rot, -1)), 1.0, atol=1e-5)
+
+
+def test_amass_rate_is_resampled(kick, tmp_path, options):
+    path = tmp_path / "amass60.npz"
+    np.savez(path, poses=np.concatenate([kick[:, 3:69], np.zeros((len(kick), 90))], 1),
+             trans=kick[:, 0:3], mocap_framerate=np.array(60.0))
+    m = read_smpl_params_motion(path, "amass60", options)
+    assert m.source_fps == 60.0 and m.num_frames == (len(kick) - 1) // 2 + 1
+
+
+def test_unknown_width_is_rejected(kick, tmp_path, options):
+    path = tmp_path / "bad.npy"
+    np.save(path, kick[:, :50])
+    with pytest.raises(InputError, match=r"\(N, 69\)"):
+        read_smpl_params_motion(path, "bad", options)
+
+
+def test_kick_curates_like_the_reference_on_root_jerk(kick_motion):
+    """The reference's documented kick numbers: chunks [0, 120) and [105, 146); mean root jerk
+    of the 3 Hz-filtered translation 13.1 and 0.37 m/s^3 (Anny's root is ``transl``)."""
+    from pipeline.body_models import get_body_model
+    from pipeline.curation.curate import CurationConfig, curate_clip
+
+    curated = curate_clip(kick_motion, CurationConfig(), get_body_model("anny").pose)
+    assert [(c.start, c.motion.num_frames) for c in curated.chunks] == [(0, 120), (105, 41)]
+    jerks = [c.measures["root_jerk"] for c in curated.chunks]
+    assert np.allclose(jerks, [13.1, 0.37], atol=[0.1, 0.01])
+    lowest = curated.chunks[0].motion.foot_points[..., 2].min(axis=(1, 2))
+    assert abs(np.median(lowest)) < 0.01  # grounded: feet at z = 0

@@ -1,0 +1,54 @@
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from pipeline import rotations as R
+
+
+@pytest.fixture()
+def rng():
+    return np.random.default_rng(0)
+
+
+def test_quaternion_conversions_match_scipy_with_reordering(rng):
+    rotvec = rng.normal(size=(200, 3)) * 1.5
+    ref = Rotation.from_rotvec(rotvec)
+    q = R.rotvec_to_quat(rotvec)
+    assert np.allclose(np.abs(np.sum(q * R.xyzw_to_wxyz(ref.as_quat()), -1)), 1.0, atol=1e-12)
+    assert np.allclose(R.quat_to_matrix(q), ref.as_matrix(), atol=1e-12)
+    assert np.allclose(R.rotvec_to_matrix(rotvec), ref.as_matrix(), atol=1e-12)
+    back = R.quat_to_rotvec(R.matrix_to_quat(ref.as_matrix()))
+    assert np.allclose(Rotation.from_rotvec(back).as_matrix(), ref.as_matrix(), atol=1e-10)
+
+
+def test_wxyz_xyzw_reordering_round_trip(rng):
+    q = R.quat_normalize(rng.normal(size=(10, 4)))
+    assert np.array_equal(R.xyzw_to_wxyz(R.wxyz_to_xyzw(q)), q)
+    assert np.array_equal(R.wxyz_to_xyzw(q)[:, 3], q[:, 0])
+
+
+def test_rotvec_at_zero_is_exact_identity():
+    assert np.array_equal(R.rotvec_to_quat(np.zeros((1, 3))), [[1.0, 0.0, 0.0, 0.0]])
+    assert np.allclose(R.quat_to_rotvec(np.array([[1.0, 0, 0, 0]])), 0.0)
+
+
+def test_euler_order_is_intrinsic_in_listed_order(rng):
+    angles = rng.uniform(-np.pi, np.pi, size=(50, 3))
+    for order in ("ZYX", "ZXY", "XYZ"):
+        ref = Rotation.from_euler(order.upper(), angles).as_matrix()  # upper case = intrinsic
+        assert np.allclose(R.euler_to_matrix(angles, order), ref, atol=1e-12)
+
+
+def test_quaternion_multiply_composes_like_matrices(rng):
+    a, b = R.quat_normalize(rng.normal(size=(20, 4))), R.quat_normalize(rng.normal(size=(20, 4)))
+    assert np.allclose(R.quat_to_matrix(R.quat_multiply(a, b)),
+                       R.quat_to_matrix(a) @ R.quat_to_matrix(b), atol=1e-12)
+    assert np.allclose(R.quat_multiply(a, R.quat_conjugate(a)), [1, 0, 0, 0], atol=1e-12)
+
+
+def test_make_continuous_removes_sign_flips(rng):
+    q = R.rotvec_to_quat(np.linspace([0, 0, 0], [0, 0, 6.0], 100))
+    flipped = q * np.where(rng.random(100) < 0.5, -1.0, 1.0)[:, None]
+    fixed = R.quat_make_continuous(flipped)
+    assert np.all(np.sum(fixed[1:] * fixed[:-1], -1) > 0)
+    assert np.allclose(R.quat_to_matrix(fixed), R.quat_to_matrix(q), atol=1e-12)
