@@ -8,7 +8,13 @@ from __future__ import annotations
 
 import dataclasses
 import typing
-from typing import Any, Mapping, TypeVar
+from pathlib import Path
+from typing import Any, Mapping, Sequence, TypeVar
+
+from omegaconf import DictConfig, OmegaConf
+
+#: The repository's Hydra config directory.
+CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 
 T = TypeVar("T")
 
@@ -35,3 +41,14 @@ def build(cls: type[T], mapping: Mapping[str, Any] | None) -> T:
     if unknown:
         raise KeyError(f"unknown {cls.__name__} settings {unknown}; known: {sorted(names)}")
     return cls(**{k: _convert(hints[k], v) for k, v in mapping.items()})
+
+
+def compose(overrides: Sequence[str] = (), conf_dir: Path = CONF_DIR) -> DictConfig:
+    """The resolved Hydra composition of ``conf/`` with ``overrides``: what ``dvc exp run``
+    writes to ``params.yaml`` and what every stage sees."""
+    from hydra import compose as hydra_compose, initialize_config_dir
+
+    with initialize_config_dir(str(conf_dir), version_base=None):
+        cfg = hydra_compose(config_name="config", overrides=list(overrides))
+    OmegaConf.resolve(cfg)
+    return cfg

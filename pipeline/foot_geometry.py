@@ -90,6 +90,17 @@ def _grid(start: np.ndarray, stop: float | np.ndarray, width: float) -> tuple[np
     return along, lateral
 
 
+def foot_frames(ankle: np.ndarray, toe: np.ndarray, knee: np.ndarray) -> np.ndarray:
+    """Foot frames (..., 3, 3) whose columns are x (foot axis), y (lateral) and z (see the module
+    docstring), from ankle, toe and knee positions (..., 3)."""
+    x = _unit(toe - ankle)
+    lateral = np.cross(_UP, x)
+    weak = np.linalg.norm(lateral, axis=-1, keepdims=True) < 0.2
+    lateral = np.where(weak, np.cross(knee - ankle, x), lateral)
+    y = _unit(lateral)
+    return np.stack([x, y, np.cross(x, y)], axis=-1)
+
+
 def sole_points(
     ankle: np.ndarray, toe: np.ndarray, knee: np.ndarray, flat_pitch: np.ndarray, model: SoleModel
 ) -> np.ndarray:
@@ -97,12 +108,8 @@ def sole_points(
 
     ``flat_pitch`` (F,) is ``theta0`` per foot; region 0 is the heel, region 1 the toe.
     """
-    x = _unit(toe - ankle)
-    lateral = np.cross(_UP, x)
-    weak = np.linalg.norm(lateral, axis=-1, keepdims=True) < 0.2
-    lateral = np.where(weak, np.cross(knee - ankle, x), lateral)
-    y = _unit(lateral)
-    z = np.cross(x, y)
+    frame = foot_frames(ankle, toe, knee)
+    x, y, z = frame[..., 0], frame[..., 1], frame[..., 2]
     c, s = np.cos(flat_pitch)[:, None], np.sin(flat_pitch)[:, None]
     forward = c * x + s * z
     up = -s * x + c * z
@@ -125,11 +132,29 @@ _LEFT = [JOINT_INDEX[n] for n in ("left_knee", "left_ankle", "left_foot")]
 _RIGHT = [JOINT_INDEX[n] for n in ("right_knee", "right_ankle", "right_foot")]
 
 
+def _foot_joints(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Knees, ankles and toes (T, 2, 3) of the left and right foot."""
+    j = joints.astype(np.float64)
+    return (j[:, [_LEFT[0], _RIGHT[0]]], j[:, [_LEFT[1], _RIGHT[1]]], j[:, [_LEFT[2], _RIGHT[2]]])
+
+
 def foot_points_from_joints(joints: np.ndarray, fps: float, model: SoleModel) -> np.ndarray:
     """Canonical foot point sets (T, 4, 22, 3) [LH, LT, RH, RT] from SMPL joints (T, 22, 3)."""
-    knee = joints[:, [_LEFT[0], _RIGHT[0]]].astype(np.float64)
-    ankle = joints[:, [_LEFT[1], _RIGHT[1]]].astype(np.float64)
-    toe = joints[:, [_LEFT[2], _RIGHT[2]]].astype(np.float64)
+    knee, ankle, toe = _foot_joints(joints)
     pitch = estimate_flat_pitch(ankle, toe, fps, model)
     points = sole_points(ankle, toe, knee, pitch, model)  # (T, 2 feet, 2 regions, 22, 3)
     return points.reshape(joints.shape[0], 4, POINTS_PER_REGION, 3).astype(np.float32)
+
+
+def carry_with_feet(points: np.ndarray, joints_before: np.ndarray, joints_after: np.ndarray) -> np.ndarray:
+    """Foot points (T, 4, K, 3) moved rigidly with their feet when the joints change from
+    ``joints_before`` to ``joints_after`` (both (T, 22, 3)): each foot's points keep their
+    coordinates in the foot frame (ankle origin, :func:`foot_frames` axes)."""
+    knee0, ankle0, toe0 = _foot_joints(joints_before)
+    knee1, ankle1, toe1 = _foot_joints(joints_after)
+    frames0, frames1 = foot_frames(ankle0, toe0, knee0), foot_frames(ankle1, toe1, knee1)
+    feet = points.reshape(points.shape[0], 2, -1, 3).astype(np.float64)  # regions of a foot together
+    # row vectors: local = (p - a0) F0, moved = local F1^T + a1, i.e. p -> a1 + F1 F0^T (p - a0)
+    relative = frames0 @ np.swapaxes(frames1, -1, -2)
+    moved = (feet - ankle0[:, :, None]) @ relative + ankle1[:, :, None]
+    return moved.reshape(points.shape).astype(points.dtype)

@@ -21,20 +21,24 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), _EPS)
 
 
+_AXIS = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}
+
+
 def axis_rotation(axis: str, angle: np.ndarray) -> np.ndarray:
     """Matrices (..., 3, 3) of right-handed rotations by ``angle`` (radians) about x, y or z."""
-    angle = np.asarray(angle, dtype=np.float64)
-    c, s = np.cos(angle), np.sin(angle)
-    one, zero = np.ones_like(c), np.zeros_like(c)
-    if axis == "x":
-        rows = ((one, zero, zero), (zero, c, -s), (zero, s, c))
-    elif axis == "y":
-        rows = ((c, zero, s), (zero, one, zero), (-s, zero, c))
-    elif axis == "z":
-        rows = ((c, -s, zero), (s, c, zero), (zero, zero, one))
-    else:
+    if axis not in _AXIS:
         raise ValueError(f"unknown rotation axis {axis!r}; expected 'x', 'y' or 'z'")
-    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+    angle = np.asarray(angle, dtype=np.float64)
+    i, j = _AXIS[axis]
+    k = 3 - i - j
+    out = np.zeros(angle.shape + (3, 3))
+    c, s = np.cos(angle), np.sin(angle)
+    out[..., k, k] = 1.0
+    out[..., i, i] = c
+    out[..., j, j] = c
+    out[..., i, j] = -s
+    out[..., j, i] = s
+    return out
 
 
 def euler_to_matrix(angles: np.ndarray, order: str) -> np.ndarray:
@@ -46,8 +50,8 @@ def euler_to_matrix(angles: np.ndarray, order: str) -> np.ndarray:
     angles = np.asarray(angles, dtype=np.float64)
     if angles.shape[-1] != len(order):
         raise ValueError(f"{angles.shape[-1]} angles given for axis order {order!r}")
-    out = np.broadcast_to(np.eye(3), angles.shape[:-1] + (3, 3)).copy()
-    for i, axis in enumerate(order.lower()):
+    out = axis_rotation(order[0].lower(), angles[..., 0])
+    for i, axis in enumerate(order.lower()[1:], start=1):
         out = out @ axis_rotation(axis, angles[..., i])
     return out
 

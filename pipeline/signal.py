@@ -2,10 +2,17 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy.signal import butter, filtfilt
 
 from pipeline.rotations import quat_make_continuous, quat_normalize
+
+
+@functools.lru_cache(maxsize=64)
+def _butter(order: int, normalized_cutoff: float) -> tuple[np.ndarray, np.ndarray]:
+    return butter(order, normalized_cutoff)
 
 
 def lowpass(signal: np.ndarray, cutoff_hz: float, fps: float, order: int = 4) -> np.ndarray:
@@ -20,7 +27,7 @@ def lowpass(signal: np.ndarray, cutoff_hz: float, fps: float, order: int = 4) ->
     nyquist = 0.5 * fps
     if x.shape[0] < 2 or cutoff_hz >= nyquist:
         return x
-    b, a = butter(order, cutoff_hz / nyquist)
+    b, a = _butter(order, cutoff_hz / nyquist)
     padlen = min(3 * max(len(a), len(b)), x.shape[0] - 1)
     return filtfilt(b, a, x, axis=0, padlen=padlen)
 

@@ -14,19 +14,23 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from omegaconf import DictConfig, OmegaConf
 
 from pipeline.body_models import get_body_model
+from pipeline.body_models.smplx_body import model_file
+from pipeline.config import build
 from pipeline.curation.criteria import CRITERIA
 from pipeline.curation.curate import CurationConfig, curate_clip
 from pipeline.errors import InputError
 from pipeline.foot_geometry import SoleModel
 from pipeline.io import schema
-from pipeline.io.parquet import read_table, write_table
+from pipeline.io.parquet import read_table, shard_name, write_table
 from pipeline.io.tables import chunk_report_table, chunks_to_table, motions_to_table, table_to_motions
 from pipeline.motion import HumanMotion
-from pipeline.readers import reader_for
+from pipeline.readers import clip_id_for, discover_files, reader_for
 from pipeline.readers.options import ReadOptions
-from pipeline.synthetic import ClipSpec, SyntheticConfig, generate
+from pipeline.readers.skeleton_map import load_skeleton_maps
+from pipeline.synthetic import ClipSpec, SyntheticConfig, clip_specs, generate
 
 log = logging.getLogger(__name__)
 
@@ -58,9 +62,13 @@ class IngestTask:
 
 @dataclass(frozen=True)
 class IngestResult:
+    """Counts of one shard: canonical ``frames`` (at the target rate) and ``source_frames``
+    (at the sources' own rates)."""
+
     shard: int
     clips: int
     frames: int
+    source_frames: int
     seconds: float
     rejects: list[dict[str, str]]
 
@@ -82,8 +90,10 @@ def ingest_shard(task: IngestTask) -> IngestResult:
             except Exception as exc:  # noqa: BLE001 - recorded, the shard goes on
                 rejects.append(reject_row("ingest", path, exc))
     write_table(motions_to_table(motions), task.out_path, schema.HUMAN_MOTION)
-    return IngestResult(task.shard, len(motions), sum(m.num_frames for m in motions),
-                        sum(m.duration_s for m in motions), rejects)
+    return IngestResult(
+        task.shard, len(motions), sum(m.num_frames for m in motions),
+        sum(int(round((m.num_frames - 1) * m.source_fps / m.fps)) + 1 for m in motions),
+        sum(m.duration_s for m in motions), rejects)
 
 
 @dataclass(frozen=True)
@@ -145,3 +155,48 @@ def curate_shard(task: CurateTask) -> CurateResult:
         kept_chunk_seconds=sum(c.motion.duration_s for c, _ in kept),
         rejections={name: failed.get(name, 0) for name in CRITERIA}, rejects=rejects,
     )
+
+
+def _shards(items: list, size: int) -> list[list]:
+    return [items[i:i + size] for i in range(0, len(items), size)] or [[]]
+
+
+def ingest_tasks(cfg: DictConfig, source: str, out_dir: Path) -> list[IngestTask]:
+    """Work units of a configured source (the composed config, see ``conf/``): its files, or
+    its synthetic clip specs, in shards of ``ingest.clips_per_shard``, written to ``out_dir``."""
+    src = OmegaConf.to_container(cfg.sources[source], resolve=True)
+    read = dict(src["read"])
+    reader = read.pop("reader")
+    per_shard = int(cfg.ingest.clips_per_shard)
+    if reader == "synthetic":
+        generator = dict(src["generator"])
+        sole = build(SoleModel, generator.pop("sole", {}))
+        synthetic = build(SyntheticConfig, generator)
+        return [IngestTask(shard=i, out_path=str(out_dir / shard_name(i)), reader=reader,
+                           specs=tuple(part), synthetic=synthetic, sole=sole)
+                for i, part in enumerate(_shards(clip_specs(synthetic), per_shard))]
+    body = OmegaConf.to_container(cfg.body_model, resolve=True)
+    if reader == "smpl_params" and body["name"] == "smplx":
+        model_file(body["model_dir"], "neutral")  # fail now, naming the missing file
+    options = ReadOptions(
+        target_fps=float(cfg.ingest.target_fps), min_fps=float(cfg.ingest.min_fps),
+        max_fps=float(cfg.ingest.max_fps), fps=read.get("fps"),
+        skeleton_map=read.get("skeleton_map", "auto"),
+        skeleton_maps=load_skeleton_maps(list(cfg.ingest.skeleton_map_dirs)),
+        body_model=body["name"], body_model_dir=body["model_dir"], up_axis=read.get("up_axis"),
+    )
+    root = Path(src["path"])
+    files = [(str(p), clip_id_for(root, p)) for p in discover_files(root, reader)]
+    return [IngestTask(shard=i, out_path=str(out_dir / shard_name(i)), reader=reader,
+                       files=tuple(part), options=options)
+            for i, part in enumerate(_shards(files, per_shard))]
+
+
+def curate_tasks(cfg: DictConfig, inputs: list[Path], curated_dir: Path,
+                 report_dir: Path) -> list[CurateTask]:
+    """Work units of a source's curation: one per human-motion shard, shard for shard."""
+    config = build(CurationConfig, OmegaConf.to_container(cfg.curation, resolve=True))
+    return [CurateTask(shard=i, in_path=str(p), curated_path=str(curated_dir / shard_name(i)),
+                       report_path=str(report_dir / shard_name(i)), config=config,
+                       body_model_dir=cfg.body_model.model_dir)
+            for i, p in enumerate(inputs)]

@@ -11,18 +11,17 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
+
+from pipeline.config import compose
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def composed_params(overrides: list[str]) -> str:
-    """The YAML text DVC would write for these Hydra overrides."""
-    with initialize_config_dir(str(ROOT / "conf"), version_base=None):
-        cfg = compose(config_name="config", overrides=overrides)
-    OmegaConf.resolve(cfg)
-    return OmegaConf.to_yaml(cfg)
+    """The YAML text DVC writes for these Hydra overrides (DVC dumps the resolved composition
+    with ``OmegaConf.to_yaml``)."""
+    return OmegaConf.to_yaml(compose(overrides))
 
 
 def main(argv: list[str]) -> None:

@@ -10,15 +10,13 @@ from __future__ import annotations
 import hydra
 from omegaconf import DictConfig
 
-from pipeline.config import build
 from pipeline.curation.criteria import CRITERIA
-from pipeline.curation.curate import CurationConfig
 from pipeline.io import schema
 from pipeline.io.parquet import read_table, shard_name, shard_paths, write_json, write_table
 from pipeline.io.tables import rejects_table
 from pipeline.parallel import executor
-from pipeline.tasks import CurateTask, curate_shard
-from stages._common import HYDRA, fresh_dir, log, parallel_config, partition, plain, require_source
+from pipeline.tasks import curate_shard, curate_tasks
+from stages._common import HYDRA, fresh_dir, log, parallel_config, partition, require_source
 
 
 @hydra.main(**HYDRA)
@@ -29,11 +27,7 @@ def main(cfg: DictConfig) -> None:
     report_dir = fresh_dir(partition(cfg, "chunk_report", source))
     rejects_dir = fresh_dir(partition(cfg, "curate_rejects", source))
     stats_dir = partition(cfg, "curation_stats", source)
-    config = build(CurationConfig, plain(cfg.curation))
-    tasks = [CurateTask(shard=i, in_path=str(p), curated_path=str(curated_dir / shard_name(i)),
-                        report_path=str(report_dir / shard_name(i)), config=config,
-                        body_model_dir=cfg.body_model.model_dir)
-             for i, p in enumerate(inputs)]
+    tasks = curate_tasks(cfg, inputs, curated_dir, report_dir)
     with executor(parallel_config(cfg)) as run:
         results = run(curate_shard, tasks, f"curate {source}")
     rejects = [row for r in results for row in r.rejects]

@@ -8,8 +8,9 @@ from stages.compose import composed_params
 from tests.conftest import ROOT
 
 
-def test_committed_params_yaml_is_the_composition_of_conf():
+def test_committed_params_yaml_is_the_composition_of_conf(monkeypatch):
     """dvc repro reads params.yaml: it must equal what `dvc exp run` composes from conf/."""
+    monkeypatch.delenv("PHUMA_SHARED", raising=False)
     assert (ROOT / "params.yaml").read_text() == composed_params([]), \
         "params.yaml is stale: run `python -m stages.compose`"
 

@@ -1,17 +1,14 @@
 """Per-shard work through dask.distributed gives the same bytes as in-process work."""
 
 import pytest
-from omegaconf import OmegaConf
-
 from pipeline.parallel import ParallelConfig, executor
-from pipeline.tasks import ingest_shard
-from stages.compose import composed_params
-from stages.ingest import ingest_tasks
+from pipeline.config import compose
+from pipeline.tasks import ingest_shard, ingest_tasks
 
 
 @pytest.mark.slow
 def test_two_dask_workers_write_identical_shards(tmp_path):
-    cfg = OmegaConf.create(composed_params(["sources.synthetic.generator.clips_per_kind=2"]))
+    cfg = compose(["sources.synthetic.generator.clips_per_kind=2"])
     outputs = {}
     for workers in (0, 2):
         out = tmp_path / f"w{workers}"

@@ -6,8 +6,10 @@
   ``body_pose`` joint are filtered as sign-continuous quaternions
   (:func:`pipeline.signal.lowpass_quaternions`), never as raw axis-angle components; the body
   is then re-posed from the filtered parameters.
-* Positional clips: the pelvis trajectory is the root translation; every other point (joints and
-  foot points) is filtered relative to the pelvis: ``LP_root(pelvis) + LP_pose(p - pelvis)``.
+* Positional clips: the pelvis trajectory is the root translation; the other joints are filtered
+  relative to the pelvis, ``LP_root(pelvis) + LP_pose(j - pelvis)``, and the foot points move
+  rigidly with their filtered feet (:func:`pipeline.foot_geometry.carry_with_feet`), so the sole
+  keeps its shape.
 * Clips of ``min_frames`` frames or fewer are returned unfiltered (too short to pad).
 """
 
@@ -19,6 +21,7 @@ from typing import Callable
 import numpy as np
 
 from pipeline.body_models.base import PosedBody
+from pipeline.foot_geometry import carry_with_feet
 from pipeline.motion import HumanMotion, SmplParams
 from pipeline.rotations import quat_to_rotvec, rotvec_to_quat
 from pipeline.signal import lowpass, lowpass_quaternions
@@ -73,8 +76,6 @@ def filter_motion(motion: HumanMotion, cfg: FilterConfig, pose_fn: PoseFn | None
     if global_rot is not None:
         global_rot = lowpass_quaternions(global_rot, cfg.pose_cutoff_hz, motion.fps, cfg.order)
         global_rot = global_rot.astype(np.float32)
-    return motion.replace(
-        joints=filter_points(motion.joints, pelvis, motion.fps, cfg).astype(np.float32),
-        foot_points=filter_points(motion.foot_points, pelvis, motion.fps, cfg).astype(np.float32),
-        global_rot=global_rot,
-    )
+    joints = filter_points(motion.joints, pelvis, motion.fps, cfg).astype(np.float32)
+    return motion.replace(joints=joints, global_rot=global_rot,
+                          foot_points=carry_with_feet(motion.foot_points, motion.joints, joints))

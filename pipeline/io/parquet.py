@@ -2,8 +2,9 @@
 
 * Atomic: a file is written to a temporary name in the same directory, flushed, fsync'ed and
   renamed over the target, so a reader (or a rerun after an interruption) never sees half a file.
-* Deterministic: fixed compression (zstd level 3), fixed row-group size, no timestamps: the same
-  rows give the same bytes, so DVC caches hold across reruns.
+* Deterministic: fixed compression (zstd level 1), fixed row-group size, no timestamps: the same
+  rows give the same bytes, so DVC caches hold across reruns. Column statistics are not written:
+  per-frame arrays are nested lists whose min/max help no query, and they cost write time.
 * Checked: the table must match its versioned schema (:mod:`pipeline.io.schema`).
 """
 
@@ -22,7 +23,7 @@ import pyarrow.parquet as pq
 from pipeline.io.schema import check_schema
 
 COMPRESSION = "zstd"
-COMPRESSION_LEVEL = 3
+COMPRESSION_LEVEL = 1
 ROW_GROUP_SIZE = 64
 
 
@@ -52,7 +53,7 @@ def write_table(table: pa.Table, path: str | Path, schema: pa.Schema) -> None:
     check_schema(table.schema, schema, str(path))
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink, compression=COMPRESSION, compression_level=COMPRESSION_LEVEL,
-                   row_group_size=ROW_GROUP_SIZE, use_dictionary=False)
+                   row_group_size=ROW_GROUP_SIZE, use_dictionary=False, write_statistics=False)
     atomic_write_bytes(path, sink.getvalue().to_pybytes())
 
 

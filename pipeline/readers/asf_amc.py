@@ -124,51 +124,54 @@ def read_asf(path: str | Path) -> AsfSkeleton:
     return AsfSkeleton(bones, children, root_order, root_axis, _INCH / length_unit, degrees)
 
 
+_FRAME_LINE = re.compile(r"(?m)^[ \t]*\d+[ \t]*\r?$")
+_BONE_NAME = re.compile(r"(?m)^[ \t]*([A-Za-z_]\w*)")
+
+
 def read_amc(path: str | Path, skeleton: AsfSkeleton, fps: float) -> SkeletalMotion:
     """Parse an AMC motion for ``skeleton`` and run forward kinematics (positions in metres,
-    the ASF's Y-up axes)."""
+    the ASF's Y-up axes). Every frame must list the same bones in the same order."""
     path = str(path)
     text = _read_text(path)
-    body_lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith((":", "#"))]
-    if not body_lines:
+    first = _FRAME_LINE.search(text)
+    if first is None:
         raise InputError(path, "AMC has no frames")
-    # layout of one frame from the first frame: bone names between the first two frame numbers
-    layout: list[tuple[str, int]] = []
-    for ln in body_lines[1:]:
-        tokens = ln.split()
-        if tokens[0].isdigit():
-            break
-        layout.append((tokens[0], len(tokens) - 1))
-    if not body_lines[0].split()[0].isdigit() or not layout:
-        raise InputError(path, "AMC does not start with a frame number followed by bone lines")
-    for name, count in layout:
-        expected = len(skeleton.root_order) if name == "root" else len(skeleton.bones[name].dofs) \
-            if name in skeleton.bones else None
-        if expected is None:
+    body = text[first.start():]
+    frames = len(_FRAME_LINE.findall(body))
+    names = _BONE_NAME.findall(body)
+    if len(names) % frames:
+        raise InputError(path, f"{len(names)} bone lines are not a whole number of frames of "
+                               f"{frames} frame headers (truncated or malformed file)")
+    layout = names[: len(names) // frames]
+    if not layout:
+        raise InputError(path, "AMC frames list no bones")
+    counts = []
+    for name in layout:
+        if name == "root":
+            counts.append(len(skeleton.root_order))
+        elif name in skeleton.bones:
+            counts.append(len(skeleton.bones[name].dofs))
+        else:
             raise InputError(path, f"AMC names bone {name!r} that the ASF does not define")
-        if count != expected:
-            raise InputError(path, f"bone {name!r} has {count} values per frame, the ASF says {expected}")
-    lines_per_frame = 1 + len(layout)
-    if len(body_lines) % lines_per_frame:
-        raise InputError(path, f"{len(body_lines)} motion lines are not a whole number of "
-                               f"{lines_per_frame}-line frames (truncated or malformed file)")
-    frames = len(body_lines) // lines_per_frame
-    names = [ln.split(None, 1)[0] for ln in body_lines]
-    expected_names = (["#"] + [n for n, _ in layout]) * frames
-    for k, (got, want) in enumerate(zip(names, expected_names)):
-        if want != "#" and got != want:
-            raise InputError(path, f"frame {k // lines_per_frame + 1}: expected bone {want!r}, found {got!r}")
-    numeric = re.sub(r"(?m)^\s*[A-Za-z_]\w*", " ", "\n".join(body_lines))
+    grid = np.array(names, dtype=object).reshape(frames, len(layout))
+    wrong = np.argwhere(grid != np.array(layout, dtype=object))
+    if wrong.size:
+        f, b = wrong[0]
+        raise InputError(path, f"frame {f + 1}: expected bone {layout[b]!r}, found {grid[f, b]!r}")
+    numeric = _BONE_NAME.sub(" ", body)
     try:
         values = np.array(numeric.split(), dtype=np.float64)
     except ValueError as exc:
         raise InputError(path, f"non-numeric AMC values ({exc})") from exc
-    per_frame = 1 + sum(c for _, c in layout)
+    per_frame = 1 + sum(counts)
+    if values.size != frames * per_frame:
+        raise InputError(path, f"{values.size} values do not make {frames} frames of {per_frame} "
+                               f"(truncated file, or bone lines with the wrong number of values)")
     data = values.reshape(frames, per_frame)
     if not np.array_equal(data[:, 0], np.arange(data[0, 0], data[0, 0] + frames)):
         raise InputError(path, "AMC frame numbers are not consecutive")
     columns, offset = {}, 1
-    for name, count in layout:
+    for name, count in zip(layout, counts):
         columns[name] = data[:, offset:offset + count]
         offset += count
     return _forward_kinematics(skeleton, columns, frames, fps)

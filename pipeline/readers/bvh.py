@@ -34,6 +34,32 @@ class SkeletalMotion:
     fps: float
 
 
+@dataclass(frozen=True)
+class BvhFile:
+    """A parsed BVH file: its joints (End Sites included), channel values (T, C) and rate."""
+
+    joints: list[BvhJoint]
+    data: np.ndarray
+    fps: float
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self.joints)
+
+    def motion(self, names: set[str] | None = None) -> SkeletalMotion:
+        """Positions of the named joints (default: all) by forward kinematics."""
+        wanted = set(range(len(self.joints))) if names is None else {
+            i for i, j in enumerate(self.joints) if j.name in names}
+        needed = set()
+        for i in wanted:
+            while i >= 0 and i not in needed:
+                needed.add(i)
+                i = self.joints[i].parent
+        positions = forward_kinematics(self.joints, self.data, needed)
+        keep = sorted(wanted)
+        return SkeletalMotion(tuple(self.joints[i].name for i in keep), positions[:, keep], self.fps)
+
+
 _CHANNELS = {"xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation"}
 
 
@@ -102,8 +128,8 @@ def _header_value(line: str, label: str, path: str) -> str:
     return value.strip()
 
 
-def read_bvh(path: str | Path) -> SkeletalMotion:
-    """Parse a BVH file and run forward kinematics over all frames."""
+def read_bvh(path: str | Path) -> BvhFile:
+    """Parse a BVH file (hierarchy and channel values; forward kinematics on demand)."""
     path = str(path)
     try:
         text = Path(path).read_text(encoding="utf-8", errors="strict")
@@ -124,11 +150,7 @@ def read_bvh(path: str | Path) -> SkeletalMotion:
     if frame_time <= 0 or not np.isfinite(frame_time):
         raise InputError(path, f"unsupported frame time {frame_time}")
     data_start = lines.index(header[1], i) + 1
-    body = " ".join(lines[data_start:])
-    try:
-        values = np.array(body.split(), dtype=np.float64)
-    except ValueError as exc:
-        raise InputError(path, f"non-numeric motion data ({exc})") from exc
+    values = _parse_numbers(lines[data_start:], path)
     channels = sum(len(j.channels) for j in joints)
     if channels == 0:
         raise InputError(path, "no CHANNELS in HIERARCHY")
@@ -136,23 +158,35 @@ def read_bvh(path: str | Path) -> SkeletalMotion:
         found = values.size / channels
         raise InputError(path, f"motion data holds {found:g} frames of {channels} channels, header "
                                f"says {frames} (truncated or malformed file)")
-    data = values.reshape(frames, channels)
-    return SkeletalMotion(
-        names=tuple(j.name for j in joints),
-        positions=forward_kinematics(joints, data),
-        fps=1.0 / frame_time,
-    )
+    return BvhFile(joints, values.reshape(frames, channels), 1.0 / frame_time)
 
 
-def forward_kinematics(joints: list[BvhJoint], data: np.ndarray) -> np.ndarray:
-    """Global joint positions (T, J, 3) from per-frame channel values (T, C), angles in degrees."""
+def _parse_numbers(lines: list[str], path: str) -> np.ndarray:
+    """All numbers of the motion lines, in order (fast path: one frame per line)."""
+    rows = [ln for ln in lines if ln.strip()]
+    if not rows:
+        return np.zeros(0)
+    try:
+        return np.loadtxt(rows, dtype=np.float64, ndmin=2).reshape(-1)
+    except ValueError:
+        pass  # ragged lines (a truncated last frame, frames wrapped over lines): token by token
+    try:
+        return np.array(" ".join(rows).split(), dtype=np.float64)
+    except ValueError as exc:
+        raise InputError(path, f"non-numeric motion data ({exc})") from exc
+
+
+def forward_kinematics(joints: list[BvhJoint], data: np.ndarray, needed: set[int]) -> np.ndarray:
+    """Global positions (T, J, 3) of the ``needed`` joints (their ancestors included) from
+    per-frame channel values (T, C), angles in degrees; other joints are left as NaN."""
     frames = data.shape[0]
-    positions = np.empty((frames, len(joints), 3))
+    positions = np.full((frames, len(joints), 3), np.nan)
     rotations = np.empty((frames, len(joints), 3, 3))
-    column = 0
+    starts = np.cumsum([0] + [len(j.channels) for j in joints])
     for j, joint in enumerate(joints):
-        values = data[:, column:column + len(joint.channels)]
-        column += len(joint.channels)
+        if j not in needed:
+            continue
+        values = data[:, starts[j]:starts[j + 1]]
         local_t = np.broadcast_to(joint.offset, (frames, 3)).copy()
         rot_axes = "".join(c[0] for c in joint.channels if c.endswith("rotation"))
         rot_cols = [k for k, c in enumerate(joint.channels) if c.endswith("rotation")]

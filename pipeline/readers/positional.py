@@ -49,9 +49,10 @@ def skeletal_to_motion(
 
 def read_bvh_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMotion:
     """A BVH file; the dialect comes from ``options.skeleton_map`` ("auto": by joint names)."""
-    motion = read_bvh(path)
-    chosen = choose_skeleton_map(motion.names, options.skeleton_maps, options.skeleton_map, "bvh",
+    parsed = read_bvh(path)
+    chosen = choose_skeleton_map(parsed.names, options.skeleton_maps, options.skeleton_map, "bvh",
                                  str(path))
+    motion = parsed.motion(set(chosen.source_joints))
     return skeletal_to_motion(clip_id, str(path), motion.names, motion.positions,
                               options.fps or motion.fps, chosen, options)
 

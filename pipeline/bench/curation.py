@@ -1,0 +1,168 @@
+"""Benchmark ``curation``: ingest + curation throughput per source, one core, one thread, with the real
+samples of ``$PHUMA_SHARED/motions`` (default ``../shared``) and the synthetic source, and the
+dask speed-up of 2 workers over 1. Each source runs in a fresh process (so peak memory is that
+source's own), repeatedly until ``--min-seconds`` of work, writing its Parquet shards to a
+temporary directory exactly as the stages do. Frames per second count canonical 30 fps frames
+("out") and source frames ("in"); body-model loading is timed apart from the per-frame work.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+import platform
+import resource
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+
+def _machine() -> dict[str, Any]:
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "logical_cores": multiprocessing.cpu_count(), "python": platform.python_version(),
+            "numpy": np.__version__, "platform": platform.platform()}
+
+
+def _rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _run_source(overrides: list[str], source: str, min_seconds: float, queue: Any) -> None:
+    """Child process: time ingest and curation of one source; report through ``queue``."""
+    from pipeline.config import compose
+    from pipeline.parallel import single_thread
+    from pipeline.tasks import curate_shard, curate_tasks, ingest_shard, ingest_tasks
+
+    single_thread()
+    cfg = compose(overrides)
+    loaded = time.perf_counter()
+    if cfg.sources[source].read.reader == "smpl_params":
+        from pipeline.body_models import get_body_model
+
+        get_body_model(cfg.body_model.name, cfg.body_model.model_dir)
+    load_s = time.perf_counter() - loaded
+    baseline = _rss_mb()
+    totals = {"ingest_s": 0.0, "curate_s": 0.0, "repeats": 0}
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        while totals["ingest_s"] + totals["curate_s"] < min_seconds or totals["repeats"] == 0:
+            human, curated, report = (root / d for d in ("human", "curated", "report"))
+            for d in (human, curated, report):
+                d.mkdir(exist_ok=True)
+            start = time.perf_counter()
+            ingested = [ingest_shard(t) for t in ingest_tasks(cfg, source, human)]
+            middle = time.perf_counter()
+            cured = [curate_shard(t) for t in curate_tasks(cfg, sorted(human.glob("part-*.parquet")),
+                                                          curated, report)]
+            end = time.perf_counter()
+            totals["ingest_s"] += middle - start
+            totals["curate_s"] += end - middle
+            totals["repeats"] += 1
+    rejects = sum(len(r.rejects) for r in ingested) + sum(len(r.rejects) for r in cured)
+    queue.put({
+        "source": source, "reader": str(cfg.sources[source].read.reader),
+        "body_model": str(cfg.body_model.name) if cfg.sources[source].read.reader == "smpl_params" else None,
+        "clips": sum(r.clips for r in ingested), "frames_out": sum(r.frames for r in ingested),
+        "frames_in": sum(r.source_frames for r in ingested), "hours": sum(r.seconds for r in ingested) / 3600,
+        "chunks": sum(r.chunks for r in cured), "kept_chunks": sum(r.kept_chunks for r in cured),
+        "rejects": rejects, "repeats": totals["repeats"],
+        "ingest_s": totals["ingest_s"] / totals["repeats"], "curate_s": totals["curate_s"] / totals["repeats"],
+        "model_load_s": load_s, "peak_rss_mb": _rss_mb(), "rss_over_baseline_mb": _rss_mb() - baseline,
+    })
+
+
+def _busy(iterations: int) -> float:
+    """Pure single-thread numpy work; returns its own duration."""
+    a = np.random.default_rng(0).random((200, 200))
+    start = time.perf_counter()
+    for _ in range(iterations):
+        a = np.tanh(a @ a.T / 200.0)
+    return time.perf_counter() - start
+
+
+def _hardware_scaling(processes: int, iterations: int = 400) -> float:
+    """Speed-up the machine itself gives ``processes`` CPU-bound processes (a control for the
+    dask figure: shared or throttled virtual cores give much less than ``processes``)."""
+    with multiprocessing.get_context("spawn").Pool(processes) as pool:
+        pool.map(_busy, [1] * processes)
+        start = time.perf_counter()
+        pool.map(_busy, [iterations])
+        one = time.perf_counter() - start
+        start = time.perf_counter()
+        pool.map(_busy, [iterations] * processes)
+        many = time.perf_counter() - start
+    return processes * one / many
+
+
+def _speedup(clips_per_kind: int, workers: list[int]) -> dict[str, Any]:
+    """Wall time of ingest + curation of a synthetic dataset with 1..n dask workers (cluster
+    start and one warm-up unit of each kind per worker excluded)."""
+    from pipeline.config import compose
+    from pipeline.parallel import ParallelConfig, executor
+    from pipeline.tasks import curate_shard, curate_tasks, ingest_shard, ingest_tasks
+
+    cfg = compose([f"sources.synthetic.generator.clips_per_kind={clips_per_kind}"])
+    out: dict[str, Any] = {"clips_per_kind": clips_per_kind}
+    for n in workers:
+        with tempfile.TemporaryDirectory() as tmp, executor(ParallelConfig(workers=n, progress=False)) as run:
+            dirs = {d: Path(tmp) / d for d in ("warm", "warm_out", "human", "curated", "report")}
+            for d in dirs.values():
+                d.mkdir()
+            warm = ingest_tasks(cfg, "synthetic", dirs["warm"])[:n]
+            run(ingest_shard, warm, "warm-up")
+            run(curate_shard, curate_tasks(cfg, [Path(t.out_path) for t in warm], dirs["warm_out"],
+                                           dirs["warm_out"]), "warm-up")
+            start = time.perf_counter()
+            ingested = run(ingest_shard, ingest_tasks(cfg, "synthetic", dirs["human"]), "ingest")
+            run(curate_shard, curate_tasks(cfg, sorted(dirs["human"].glob("part-*.parquet")),
+                                           dirs["curated"], dirs["report"]), "curate")
+            out[f"workers_{n}_s"] = time.perf_counter() - start
+        out["frames"] = sum(r.frames for r in ingested)
+    if len(workers) > 1:
+        out["speedup"] = out[f"workers_{workers[0]}_s"] / out[f"workers_{workers[-1]}_s"]
+        out["hardware_speedup_control"] = _hardware_scaling(workers[-1])
+    return out
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    ctx = multiprocessing.get_context("spawn")
+    sources: list[tuple[list[str], str]] = [
+        ([f"sources.synthetic.generator.clips_per_kind={args.synthetic_clips_per_kind}"], "synthetic")]
+    if not args.skip_shared:
+        from pipeline.config import compose
+
+        shared = ["dataset=shared"]
+        sources += [(shared, s) for s in compose(shared).sources]
+    rows = []
+    for overrides, source in sources:
+        queue = ctx.Queue()
+        proc = ctx.Process(target=_run_source, args=(overrides, source, args.min_seconds, queue))
+        proc.start()
+        row = queue.get()
+        proc.join()
+        work = row["ingest_s"] + row["curate_s"]
+        row["fps_out_per_core"] = row["frames_out"] / work
+        row["fps_in_per_core"] = row["frames_in"] / work
+        row["ingest_fps_out"] = row["frames_out"] / row["ingest_s"]
+        row["curate_fps_out"] = row["frames_out"] / row["curate_s"]
+        rows.append(row)
+        print(f"{source:16s} {row['frames_out']:8d} frames  ingest {row['ingest_fps_out']:9.0f}/s  "
+              f"curate {row['curate_fps_out']:9.0f}/s  total {row['fps_out_per_core']:9.0f} out/s "
+              f"({row['fps_in_per_core']:9.0f} in/s)  peak {row['peak_rss_mb']:6.0f} MB", flush=True)
+    result = {"benchmark": "curation", "machine": _machine(), "sources": rows}
+    if args.workers:
+        result["dask"] = _speedup(args.speedup_clips_per_kind, [int(w) for w in args.workers.split(",")])
+        d = result["dask"]
+        print(f"dask: {d['frames']} synthetic frames, " + ", ".join(
+            f"{k}={v:.2f}" for k, v in d.items() if k.endswith(("_s", "speedup", "control"))))
+    return result

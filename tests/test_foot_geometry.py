@@ -1,0 +1,45 @@
+import numpy as np
+
+from pipeline.foot_geometry import SoleModel, carry_with_feet, foot_pitch, foot_points_from_joints
+from pipeline.rotations import axis_rotation
+from pipeline.skeleton import JOINT_INDEX as J
+
+
+def standing_joints(frames: int = 40, pitch_deg: float = 20.0) -> np.ndarray:
+    """Joints of a still figure facing +X with flat feet pitched ``pitch_deg`` (ankle->toe)."""
+    j = np.zeros((frames, 22, 3))
+    drop = 0.13 * np.tan(np.deg2rad(pitch_deg))
+    for side, y in (("left", 0.1), ("right", -0.1)):
+        j[:, J[f"{side}_hip"]] = [0.0, y, 0.85]
+        j[:, J[f"{side}_knee"]] = [0.02, y, 0.45]
+        j[:, J[f"{side}_ankle"]] = [0.0, y, 0.08]
+        j[:, J[f"{side}_foot"]] = [0.13, y, 0.08 - drop]
+    j[:, J["pelvis"]] = [0.0, 0.0, 0.93]
+    return j
+
+
+def test_flat_feet_give_a_flat_sole_at_the_ground():
+    joints = standing_joints(pitch_deg=20.0)
+    feet = foot_points_from_joints(joints, 30.0, SoleModel(ankle_height=0.08))
+    assert np.allclose(feet[..., 2], 0.0, atol=1e-6)  # the sole lies ankle_height below
+    heel, toe = feet[:, 0], feet[:, 1]
+    assert heel[..., 0].mean() < 0.0 < 0.13 < toe[..., 0].max()  # heel behind, toe ahead
+    assert np.allclose(feet[:, 0:2, :, 1].mean(), 0.1) and np.allclose(feet[:, 2:4, :, 1].mean(), -0.1)
+
+
+def test_flat_pitch_is_estimated_from_still_frames():
+    joints = standing_joints(pitch_deg=12.0)
+    assert np.allclose(foot_pitch(joints[:, J["left_ankle"]], joints[:, J["left_foot"]]), np.deg2rad(12))
+    feet = foot_points_from_joints(joints, 30.0, SoleModel(default_flat_pitch_deg=40.0))
+    assert np.allclose(feet[..., 2], 0.0, atol=1e-6)
+
+
+def test_foot_points_move_rigidly_with_the_feet():
+    joints = standing_joints()
+    feet = foot_points_from_joints(joints, 30.0, SoleModel())
+    moved = joints.copy()
+    turn = axis_rotation("z", np.array(0.7))
+    moved[:] = joints @ turn.T + np.array([0.3, -0.2, 0.05])  # the whole body turns and moves
+    carried = carry_with_feet(feet, joints, moved)
+    assert np.allclose(carried, feet @ turn.T + np.array([0.3, -0.2, 0.05]), atol=1e-6)
+    assert np.allclose(carry_with_feet(feet, joints, joints), feet, atol=1e-6)
