@@ -51,6 +51,18 @@ datasets:
     license: Apache-2.0 (holosoma-retargeting 0.1.0)
     read: {reader: joint_array, skeleton_map: holosoma_mocap, fps: 120}
 
+  # ---------------------------------------------------------------- robots
+  robot_g1:
+    description: Unitree G1, 23 DoF (wrist joints removed), MJCF with meshes.
+    path: ${...roots.shared}/robots/g1/custom.xml
+    format: mjcf
+    license: Apache-2.0 (PHUMA repository); meshes by Unitree
+  robot_h1_2:
+    description: Unitree H1-2 without hands, 27 DoF, MJCF with meshes.
+    path: ${...roots.shared}/robots/h1_2/custom.xml
+    format: mjcf
+    license: Apache-2.0 (PHUMA repository); meshes by Unitree
+
   # ---------------------------------------------------------------- pipeline tables (outputs)
   human_motion:
     description: Canonical human motion, one row per clip (ingest output).
@@ -95,5 +107,41 @@ datasets:
   curation_metrics:
     description: Curation summary per source (clips, hours, chunks, kept, rejections).
     path: ${...roots.metrics}/curation.json
+    format: json
+    license: inherits the source's
+  body_shape:
+    description: Human body fitted to each robot's proportions (SINK shape adaptation), per robot.
+    path: ${...roots.data}/shape
+    format: json
+    license: inherits the robot's
+  retargeted:
+    description: PhySINK robot motion, one row per chunk (hive partitions robot=/source=).
+    path: ${...roots.data}/retargeted
+    format: parquet
+    schema: robot_motion
+    schema_version: 1
+    license: inherits the source's and the robot's
+  retarget_clip_metrics:
+    description: Per-chunk retargeting quality of every method (hive partitions robot=/source=).
+    path: ${...roots.data}/retarget_metrics
+    format: parquet
+    schema: retarget_metrics
+    schema_version: 1
+    license: inherits the source's
+  retarget_rejects:
+    description: Chunks the retargeting stage could not process, with the reason.
+    path: ${...roots.data}/rejects/retarget
+    format: parquet
+    schema: rejects
+    schema_version: 1
+    license: inherits the source's
+  retarget_stats:
+    description: Per robot and source aggregates (inputs of metrics/retarget_quality.json).
+    path: ${...roots.data}/retarget_stats
+    format: json
+    license: inherits the source's
+  retarget_quality:
+    description: Retargeting quality per robot and method (the paper's Table 2 metrics).
+    path: ${...roots.metrics}/retarget_quality.json
     format: json
     license: inherits the source's

@@ -75,3 +75,65 @@ stages:
       - dataset
     metrics:
       - ${catalog.datasets.curation_metrics.path}
+
+  shape:
+    foreach: ${robots}
+    do:
+      cmd: python -m stages.shape ${hydra} robot_name=${key}
+      deps:
+        - ${item.mjcf}
+        - stages/shape.py
+        - pipeline/retarget/shape.py
+        - pipeline/retarget/body_fit.py
+        - pipeline/robots
+        - pipeline/body_models
+        - pipeline/config.py
+        - pipeline/io
+        - stages/_common.py
+      params:
+        - robots.${key}
+        - body_model
+        - sources
+      outs:
+        - ${catalog.datasets.body_shape.path}/robot=${key}
+
+  retarget:
+    foreach: ${robots}
+    do:
+      cmd: python -m stages.retarget ${hydra} robot_name=${key}
+      deps:
+        - ${item.mjcf}
+        - ${catalog.datasets.curated_chunks.path}
+        - ${catalog.datasets.body_shape.path}/robot=${key}
+        - stages/retarget.py
+        - pipeline/retarget
+        - pipeline/robots
+        - pipeline/body_models
+        - pipeline/config.py
+        - pipeline/io
+        - pipeline/motion.py
+        - pipeline/parallel.py
+        - pipeline/rotations.py
+        - pipeline/tasks.py
+        - stages/_common.py
+      params:
+        - retarget
+        - robots.${key}
+        - body_model
+      outs:
+        - ${catalog.datasets.retargeted.path}/robot=${key}
+        - ${catalog.datasets.retarget_clip_metrics.path}/robot=${key}
+        - ${catalog.datasets.retarget_rejects.path}/robot=${key}
+        - ${catalog.datasets.retarget_stats.path}/robot=${key}
+
+  retarget_summary:
+    cmd: python -m stages.retarget_summary ${hydra}
+    deps:
+      - ${catalog.datasets.retarget_clip_metrics.path}
+      - ${catalog.datasets.retarget_stats.path}
+      - stages/retarget_summary.py
+      - pipeline/retarget/metrics.py
+    params:
+      - robots
+    metrics:
+      - ${catalog.datasets.retarget_quality.path}

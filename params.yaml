@@ -58,6 +58,16 @@ catalog:
         reader: joint_array
         skeleton_map: holosoma_mocap
         fps: 120
+    robot_g1:
+      description: Unitree G1, 23 DoF (wrist joints removed), MJCF with meshes.
+      path: ../shared/robots/g1/custom.xml
+      format: mjcf
+      license: Apache-2.0 (PHUMA repository); meshes by Unitree
+    robot_h1_2:
+      description: Unitree H1-2 without hands, 27 DoF, MJCF with meshes.
+      path: ../shared/robots/h1_2/custom.xml
+      format: mjcf
+      license: Apache-2.0 (PHUMA repository); meshes by Unitree
     human_motion:
       description: Canonical human motion, one row per clip (ingest output).
       path: data/human_motion
@@ -102,6 +112,44 @@ catalog:
     curation_metrics:
       description: Curation summary per source (clips, hours, chunks, kept, rejections).
       path: metrics/curation.json
+      format: json
+      license: inherits the source's
+    body_shape:
+      description: Human body fitted to each robot's proportions (SINK shape adaptation),
+        per robot.
+      path: data/shape
+      format: json
+      license: inherits the robot's
+    retargeted:
+      description: PhySINK robot motion, one row per chunk (hive partitions robot=/source=).
+      path: data/retargeted
+      format: parquet
+      schema: robot_motion
+      schema_version: 1
+      license: inherits the source's and the robot's
+    retarget_clip_metrics:
+      description: Per-chunk retargeting quality of every method (hive partitions
+        robot=/source=).
+      path: data/retarget_metrics
+      format: parquet
+      schema: retarget_metrics
+      schema_version: 1
+      license: inherits the source's
+    retarget_rejects:
+      description: Chunks the retargeting stage could not process, with the reason.
+      path: data/rejects/retarget
+      format: parquet
+      schema: rejects
+      schema_version: 1
+      license: inherits the source's
+    retarget_stats:
+      description: Per robot and source aggregates (inputs of metrics/retarget_quality.json).
+      path: data/retarget_stats
+      format: json
+      license: inherits the source's
+    retarget_quality:
+      description: Retargeting quality per robot and method (the paper's Table 2 metrics).
+      path: metrics/retarget_quality.json
       format: json
       license: inherits the source's
 sources:
@@ -184,6 +232,56 @@ curation:
     pelvis_height_max: 1.5
     pelvis_bos_max: 0.06
     spine1_bos_max: 0.11
+retarget:
+  method: physink
+  evaluate:
+  - ik
+  - sink
+  - sink_feasibility
+  - sink_feasibility_ground
+  - physink
+  max_eval_chunks: 24
+  chunks_per_shard: 16
+  ground_band: 0.025
+  fidelity:
+    keypoint: 1.0
+    bone_vector: 1.0
+    bone_direction: 0.3
+    smooth_root: 1.0
+    smooth_rotation: 0.1
+    smooth_joint: 0.02
+  methods:
+    sink: {}
+    sink_feasibility:
+      limits: true
+      feasibility_velocity: 1000.0
+    sink_feasibility_ground:
+      limits: true
+      feasibility_velocity: 1000.0
+      ground: 100.0
+    physink:
+      limits: true
+      feasibility_velocity: 1000.0
+      ground: 100.0
+      skate: 1000.0
+      penetration: 100.0
+  solver:
+    max_iterations: 8
+    warm_start_iterations: 2
+    tolerance: 0.003
+    damping: 0.001
+    irls_epsilon_m: 0.01
+    skate_epsilon_m: 0.002
+    max_retries: 8
+    max_step: 1.0
+    hinge_margin: 0.1
+    hinge_margin_m: 0.005
+  ik:
+    posture_cost: 0.01
+    iterations: 4
+    dt: 0.1
+    damping: 0.001
+    solver: daqp
 body_model:
   name: anny
   model_dir: null
@@ -192,7 +290,347 @@ parallel:
   scheduler_address: null
   memory_limit: auto
   progress: true
+robots:
+  g1:
+    name: g1
+    mjcf: ../shared/robots/g1/custom.xml
+    limit_factor: 0.98
+    default_root_height: 0.785
+    velocity_limits:
+      default: 37.0
+      left_hip_pitch_joint: 32.0
+      left_hip_roll_joint: 32.0
+      left_hip_yaw_joint: 32.0
+      left_knee_joint: 20.0
+      right_hip_pitch_joint: 32.0
+      right_hip_roll_joint: 32.0
+      right_hip_yaw_joint: 32.0
+      right_knee_joint: 20.0
+      waist_yaw_joint: 32.0
+    default_pose:
+      left_hip_pitch_joint: -0.15
+      left_knee_joint: 0.3
+      left_ankle_pitch_joint: -0.15
+      right_hip_pitch_joint: -0.15
+      right_knee_joint: 0.3
+      right_ankle_pitch_joint: -0.15
+      left_elbow_joint: 0.3
+      right_elbow_joint: 0.3
+    t_pose:
+      left_shoulder_roll_joint: 1.57
+      right_shoulder_roll_joint: -1.57
+    points:
+      pelvis:
+        link: pelvis
+      left_hip:
+        link: left_hip_roll_link
+      left_knee:
+        link: left_knee_link
+      left_ankle:
+        link: left_ankle_pitch_link
+      right_hip:
+        link: right_hip_roll_link
+      right_knee:
+        link: right_knee_link
+      right_ankle:
+        link: right_ankle_pitch_link
+      left_shoulder:
+        link: left_shoulder_roll_link
+      left_elbow:
+        link: left_elbow_link
+      left_wrist:
+        link: left_wrist_yaw_link
+      right_shoulder:
+        link: right_shoulder_roll_link
+      right_elbow:
+        link: right_elbow_link
+      right_wrist:
+        link: right_wrist_yaw_link
+      left_heel:
+        link: left_ankle_roll_link
+        offset:
+        - -0.065841
+        - 0.0
+        - -0.034624
+      left_toe:
+        link: left_ankle_roll_link
+        offset:
+        - 0.142362
+        - 0.0
+        - -0.034586
+      right_heel:
+        link: right_ankle_roll_link
+        offset:
+        - -0.065841
+        - 0.0
+        - -0.034624
+      right_toe:
+        link: right_ankle_roll_link
+        offset:
+        - 0.142362
+        - 0.0
+        - -0.034586
+    keypoints:
+      pelvis: pelvis
+      left_hip: left_hip
+      left_knee: left_knee
+      left_ankle: left_ankle
+      right_hip: right_hip
+      right_knee: right_knee
+      right_ankle: right_ankle
+      left_shoulder: left_shoulder
+      left_elbow: left_elbow
+      left_wrist: left_wrist
+      right_shoulder: right_shoulder
+      right_elbow: right_elbow
+      right_wrist: right_wrist
+    bones:
+    - - pelvis
+      - left_hip
+      - pelvis
+      - left_hip
+    - - left_hip
+      - left_knee
+      - left_hip
+      - left_knee
+    - - left_knee
+      - left_ankle
+      - left_knee
+      - left_ankle
+    - - pelvis
+      - right_hip
+      - pelvis
+      - right_hip
+    - - right_hip
+      - right_knee
+      - right_hip
+      - right_knee
+    - - right_knee
+      - right_ankle
+      - right_knee
+      - right_ankle
+    - - pelvis
+      - left_shoulder
+      - pelvis
+      - left_shoulder
+    - - left_shoulder
+      - left_elbow
+      - left_shoulder
+      - left_elbow
+    - - left_elbow
+      - left_wrist
+      - left_elbow
+      - left_wrist
+    - - pelvis
+      - right_shoulder
+      - pelvis
+      - right_shoulder
+    - - right_shoulder
+      - right_elbow
+      - right_shoulder
+      - right_elbow
+    - - right_elbow
+      - right_wrist
+      - right_elbow
+      - right_wrist
+    - - left_ankle
+      - left_foot
+      - left_ankle
+      - left_toe
+    - - right_ankle
+      - right_foot
+      - right_ankle
+      - right_toe
+    feet:
+      left_heel: left_heel
+      left_toe: left_toe
+      right_heel: right_heel
+      right_toe: right_toe
+  h1_2:
+    name: h1_2
+    mjcf: ../shared/robots/h1_2/custom.xml
+    limit_factor: 0.98
+    default_root_height: 1.02
+    velocity_limits:
+      default: 31.4
+      left_hip_yaw_joint: 23.0
+      left_hip_pitch_joint: 23.0
+      left_hip_roll_joint: 23.0
+      left_knee_joint: 14.0
+      left_ankle_pitch_joint: 9.0
+      left_ankle_roll_joint: 9.0
+      right_hip_yaw_joint: 23.0
+      right_hip_pitch_joint: 23.0
+      right_hip_roll_joint: 23.0
+      right_knee_joint: 14.0
+      right_ankle_pitch_joint: 9.0
+      right_ankle_roll_joint: 9.0
+      torso_joint: 23.0
+      left_shoulder_pitch_joint: 9.0
+      left_shoulder_roll_joint: 9.0
+      left_shoulder_yaw_joint: 20.0
+      left_elbow_pitch_joint: 20.0
+      right_shoulder_pitch_joint: 9.0
+      right_shoulder_roll_joint: 9.0
+      right_shoulder_yaw_joint: 20.0
+      right_elbow_pitch_joint: 20.0
+    default_pose:
+      left_hip_pitch_joint: -0.15
+      left_knee_joint: 0.3
+      left_ankle_pitch_joint: -0.15
+      right_hip_pitch_joint: -0.15
+      right_knee_joint: 0.3
+      right_ankle_pitch_joint: -0.15
+      left_elbow_pitch_joint: 0.3
+      right_elbow_pitch_joint: 0.3
+    t_pose:
+      left_shoulder_roll_joint: 1.57
+      right_shoulder_roll_joint: -1.57
+    points:
+      pelvis:
+        link: pelvis
+      left_hip:
+        link: left_hip_roll_link
+      left_knee:
+        link: left_knee_link
+      left_ankle:
+        link: left_ankle_pitch_link
+      right_hip:
+        link: right_hip_roll_link
+      right_knee:
+        link: right_knee_link
+      right_ankle:
+        link: right_ankle_pitch_link
+      left_shoulder:
+        link: left_shoulder_roll_link
+        offset:
+        - -0.0342
+        - 0.0
+        - 0.0
+      left_elbow:
+        link: left_elbow_pitch_link
+        offset:
+        - 0.0
+        - -0.0329
+        - 0.0
+      left_wrist:
+        link: left_wrist_pitch_link
+      right_shoulder:
+        link: right_shoulder_roll_link
+        offset:
+        - -0.0342
+        - 0.0
+        - 0.0
+      right_elbow:
+        link: right_elbow_pitch_link
+        offset:
+        - 0.0
+        - 0.0329
+        - 0.0
+      right_wrist:
+        link: right_wrist_pitch_link
+      left_heel:
+        link: left_ankle_roll_link
+        offset:
+        - -0.0835
+        - 0.0
+        - -0.04433
+      left_toe:
+        link: left_ankle_roll_link
+        offset:
+        - 0.1715
+        - 0.0
+        - -0.04433
+      right_heel:
+        link: right_ankle_roll_link
+        offset:
+        - -0.0835
+        - 0.0
+        - -0.04433
+      right_toe:
+        link: right_ankle_roll_link
+        offset:
+        - 0.1715
+        - 0.0
+        - -0.04433
+    keypoints:
+      pelvis: pelvis
+      left_hip: left_hip
+      left_knee: left_knee
+      left_ankle: left_ankle
+      right_hip: right_hip
+      right_knee: right_knee
+      right_ankle: right_ankle
+      left_shoulder: left_shoulder
+      left_elbow: left_elbow
+      left_wrist: left_wrist
+      right_shoulder: right_shoulder
+      right_elbow: right_elbow
+      right_wrist: right_wrist
+    bones:
+    - - pelvis
+      - left_hip
+      - pelvis
+      - left_hip
+    - - left_hip
+      - left_knee
+      - left_hip
+      - left_knee
+    - - left_knee
+      - left_ankle
+      - left_knee
+      - left_ankle
+    - - pelvis
+      - right_hip
+      - pelvis
+      - right_hip
+    - - right_hip
+      - right_knee
+      - right_hip
+      - right_knee
+    - - right_knee
+      - right_ankle
+      - right_knee
+      - right_ankle
+    - - pelvis
+      - left_shoulder
+      - pelvis
+      - left_shoulder
+    - - left_shoulder
+      - left_elbow
+      - left_shoulder
+      - left_elbow
+    - - left_elbow
+      - left_wrist
+      - left_elbow
+      - left_wrist
+    - - pelvis
+      - right_shoulder
+      - pelvis
+      - right_shoulder
+    - - right_shoulder
+      - right_elbow
+      - right_shoulder
+      - right_elbow
+    - - right_elbow
+      - right_wrist
+      - right_elbow
+      - right_wrist
+    - - left_ankle
+      - left_foot
+      - left_ankle
+      - left_toe
+    - - right_ankle
+      - right_foot
+      - right_ankle
+      - right_toe
+    feet:
+      left_heel: left_heel
+      left_toe: left_toe
+      right_heel: right_heel
+      right_toe: right_toe
 source: null
+robot_name: null
 ingest:
   target_fps: 30.0
   min_fps: 10.0

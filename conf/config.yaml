@@ -4,13 +4,17 @@ defaults:
   - catalog: data_catalog     # the data catalog, as `catalog`
   - dataset: synthetic        # which sources to ingest: synthetic | shared
   - curation: default
+  - retarget: default
   - body_model: anny          # anny | smplx
   - parallel: local           # local (dask LocalCluster) | inprocess
+  - robot@robots.g1: g1       # every robot retargeted to (add yours: conf/robot/<name>.yaml)
+  - robot@robots.h1_2: h1_2
   - _self_
   - override hydra/job_logging: stdout
 
-# The source a stage invocation works on (set by dvc.yaml: +source=<name>).
+# The source / robot a stage invocation works on (set by dvc.yaml: source=<name>, robot_name=<name>).
 source: null
+robot_name: null
 
 ingest:
   target_fps: 30.0          # every clip is resampled to this rate

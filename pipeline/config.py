@@ -20,14 +20,20 @@ T = TypeVar("T")
 
 
 def _convert(tp: Any, value: Any) -> Any:
-    origin = typing.get_origin(tp)
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
     if dataclasses.is_dataclass(tp) and isinstance(value, Mapping):
         return build(tp, value)
     if origin is tuple:
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_convert(args[0], v) for v in value)
+        if args:
+            return tuple(_convert(a, v) for a, v in zip(args, value))
         return tuple(value)
+    if origin is dict and isinstance(value, Mapping):
+        return {k: _convert(args[1], v) for k, v in value.items()} if args else dict(value)
     if origin is typing.Union or str(origin) == "<class 'types.UnionType'>":
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
-        return None if value is None else _convert(args[0], value)
+        options = [a for a in args if a is not type(None)]
+        return None if value is None else _convert(options[0], value)
     return value
 
 

@@ -18,7 +18,11 @@ from typing import Any, Callable, Iterator, Sequence
 
 from tqdm import tqdm
 
-_SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+WORKER_ENV = {
+    "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+    # keep numpy's large temporaries on the heap instead of an mmap/munmap (page faults) each time
+    "MALLOC_MMAP_THRESHOLD_": "268435456", "MALLOC_TRIM_THRESHOLD_": "268435456",
+}
 
 
 @dataclass(frozen=True)
@@ -30,12 +34,13 @@ class ParallelConfig:
 
 
 def single_thread() -> None:
-    """Hold BLAS/OpenMP and torch to one thread in this process."""
-    os.environ.update(_SINGLE_THREAD_ENV)
-    try:
-        import torch
-    except ImportError:  # pragma: no cover - torch is a dependency
-        return
+    """Hold BLAS/OpenMP (already loaded or not) and torch to one thread in this process."""
+    from threadpoolctl import threadpool_limits
+
+    os.environ.update({k: v for k, v in WORKER_ENV.items() if "THREADS" in k})
+    threadpool_limits(1)
+    import torch
+
     torch.set_num_threads(1)
 
 
@@ -66,9 +71,13 @@ def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
         cluster = None
         client = Client(cfg.scheduler_address)
     else:
-        cluster = LocalCluster(n_workers=cfg.workers, threads_per_worker=1, processes=True,
-                               memory_limit=cfg.memory_limit, dashboard_address=None,
-                               env=_SINGLE_THREAD_ENV)
+        import dask
+
+        # set before the worker processes start (dask's own default trims malloc at 64 kB,
+        # which turns every large numpy temporary into page faults)
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV}):
+            cluster = LocalCluster(n_workers=cfg.workers, threads_per_worker=1, processes=True,
+                                   memory_limit=cfg.memory_limit, dashboard_address=None)
         client = Client(cluster)
 
     def dask_map(fn: Callable[[Any], Any], items: Sequence[Any], desc: str) -> list[Any]:

@@ -7,11 +7,13 @@ a rejection row (file, stage, error type, problem) and the unit goes on with the
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import traceback
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
@@ -25,11 +27,19 @@ from pipeline.errors import InputError
 from pipeline.foot_geometry import SoleModel
 from pipeline.io import schema
 from pipeline.io.parquet import read_table, shard_name, write_table
-from pipeline.io.tables import chunk_report_table, chunks_to_table, motions_to_table, table_to_motions
+from pipeline.io.tables import frames_values
+from pipeline.io.tables import (
+    chunk_report_table, chunks_to_table, motions_to_table, retarget_metrics_table, robot_motion_table,
+    table_to_motions,
+)
 from pipeline.motion import HumanMotion
 from pipeline.readers import clip_id_for, discover_files, reader_for
 from pipeline.readers.options import ReadOptions
 from pipeline.readers.skeleton_map import load_skeleton_maps
+from pipeline.retarget.run import RetargetConfig, Retargeter
+from pipeline.robots.config import RobotConfig
+from pipeline.robots.model import load_robot
+from pipeline.rotations import matrix_to_quat
 from pipeline.synthetic import ClipSpec, SyntheticConfig, clip_specs, generate
 
 log = logging.getLogger(__name__)
@@ -200,3 +210,100 @@ def curate_tasks(cfg: DictConfig, inputs: list[Path], curated_dir: Path,
                        report_path=str(report_dir / shard_name(i)), config=config,
                        body_model_dir=cfg.body_model.model_dir)
             for i, p in enumerate(inputs)]
+
+
+@dataclass(frozen=True)
+class RetargetTask:
+    """Retarget the kept chunks of one curated shard to one robot: the dataset method for every
+    chunk, every evaluated method for the first ``evaluate_chunks`` chunks."""
+
+    shard: int
+    chunks_path: str
+    motion_path: str
+    metrics_path: str
+    robot: RobotConfig
+    config: RetargetConfig
+    body_fit: dict[str, Any] | None = None
+    body_model_dir: str | None = None
+    evaluate_chunks: int | None = None
+
+
+@dataclass(frozen=True)
+class RetargetShardResult:
+    shard: int
+    chunks: int
+    frames: int
+    seconds: dict[str, float]
+    frames_by_method: dict[str, int]
+    rejects: list[dict[str, str]]
+
+
+_RETARGETERS: dict[str, Retargeter] = {}
+
+
+def retargeter(robot: RobotConfig, config: RetargetConfig) -> Retargeter:
+    """The process's retargeter for this robot and configuration (built once)."""
+    key = repr((robot, config))
+    if key not in _RETARGETERS:
+        _RETARGETERS[key] = Retargeter(load_robot(robot), config)
+    return _RETARGETERS[key]
+
+
+def fitted_pose(motion: HumanMotion, fit: dict[str, Any] | None, model_dir: str | None):
+    """Joints and foot points of a curated chunk, re-posed with the body fitted to the robot
+    when the chunk has SMPL parameters and a fit exists."""
+    if motion.params is None or fit is None or fit.get("body_model") != motion.body_model:
+        return motion.joints.astype(np.float64), motion.foot_points.astype(np.float64)
+    if fit["body_model"] == "anny":
+        from pipeline.body_models.anny_body import fitted_anny
+
+        posed = fitted_anny(tuple(sorted(fit["phenotypes"].items()))).pose(motion.params)
+    else:
+        params = dataclasses.replace(motion.params, betas=np.asarray(fit["betas"]))
+        posed = get_body_model("smplx", model_dir, "neutral", len(fit["betas"])).pose(params)
+    return posed.joints.astype(np.float64), posed.foot_points.astype(np.float64)
+
+
+def retarget_shard(task: RetargetTask) -> RetargetShardResult:
+    table = read_table(task.chunks_path, schema.CURATED_CHUNK)
+    motions = table_to_motions(table, id_column="chunk_id")
+    meta = table.select(["clip_id", "chunk_index", "start_frame"]).to_pylist()
+    contacts = frames_values(table.column("contacts"), 4)
+    rt = retargeter(task.robot, task.config)
+    motion_rows, metric_rows, rejects = [], [], []
+    seconds: Counter[str] = Counter()
+    frames: Counter[str] = Counter()
+    for k, (motion, info, labels) in enumerate(zip(motions, meta, contacts)):
+        methods = [task.config.method]
+        if task.evaluate_chunks is None or k < task.evaluate_chunks:
+            methods += [m for m in task.config.evaluate if m != task.config.method]
+        try:
+            joints, feet = fitted_pose(motion, task.body_fit, task.body_model_dir)
+            for method in methods:
+                result = rt.run(method, joints, feet, labels, motion.fps)
+                seconds[method] += result.seconds
+                frames[method] += result.quality.frames
+                if method in task.config.evaluate:
+                    metric_rows.append({"chunk_id": motion.clip_id, "clip_id": info["clip_id"],
+                                        "method": method, **result.quality.as_dict(),
+                                        "solver_seconds": result.seconds, "iterations": result.iterations})
+                if method == task.config.method:
+                    tr = result.trajectory
+                    motion_rows.append({
+                        "chunk_id": motion.clip_id, "clip_id": info["clip_id"],
+                        "source_file": motion.source_file, "chunk_index": info["chunk_index"],
+                        "start_frame": info["start_frame"], "method": method, "fps": motion.fps,
+                        "num_frames": motion.num_frames, "root_pos": tr.root_pos,
+                        "root_quat": matrix_to_quat(tr.root_rot), "joint_pos": tr.joints,
+                        "joint_names": list(rt.robot.joint_names), "contacts": labels,
+                    })
+        except Exception as exc:  # noqa: BLE001 - recorded, the shard goes on
+            rejects.append(reject_row("retarget", motion.source_file, exc))
+    for row in metric_rows:
+        for key in ("contact_pairs", "skating_pairs"):
+            row[key] = int(row[key])
+    write_table(robot_motion_table(motion_rows), task.motion_path, schema.ROBOT_MOTION)
+    write_table(retarget_metrics_table([{k: r[k] for k in schema.RETARGET_METRICS.names} for r in metric_rows]),
+                task.metrics_path, schema.RETARGET_METRICS)
+    return RetargetShardResult(task.shard, len(motion_rows), sum(m.num_frames for m in motions),
+                               dict(seconds), dict(frames), rejects)

@@ -30,6 +30,19 @@ def require_source(cfg: DictConfig) -> str:
     return str(cfg.source)
 
 
+def require_robot(cfg: DictConfig) -> str:
+    """The robot this invocation works on (``robot_name=<name>``)."""
+    if cfg.robot_name is None or cfg.robot_name not in cfg.robots:
+        raise SystemExit(f"choose a robot with robot_name=<name>; configured robots: {sorted(cfg.robots)}")
+    return str(cfg.robot_name)
+
+
+def robot_config(cfg: DictConfig, name: str):
+    from pipeline.robots.config import RobotConfig
+
+    return build(RobotConfig, plain(cfg.robots[name]))
+
+
 def dataset_path(cfg: DictConfig, name: str) -> Path:
     """Path of a catalog dataset."""
     return Path(str(cfg.catalog.datasets[name].path))

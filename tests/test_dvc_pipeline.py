@@ -39,16 +39,27 @@ def repo(tmp_path_factory) -> Path:
     return dest
 
 
+RETARGET = {"retarget@g1", "retarget@h1_2", "retarget_summary"}
+
+
 def _ran(log: str) -> set[str]:
     return {line.split("'")[1] for line in log.splitlines() if line.startswith("Running stage")}
 
 
 def test_repro_noop_and_incremental_rerun(repo):
     first = run(["dvc", "repro"], repo)
-    assert _ran(first) == {"ingest@synthetic", "curate@synthetic", "curation_summary"}
+    assert _ran(first) == {"ingest@synthetic", "curate@synthetic", "curation_summary", *RETARGET,
+                           "shape@g1", "shape@h1_2"}
     metrics = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
     assert metrics["input_clips"] == 32 and 0 < metrics["kept_chunks"] < metrics["chunks"]
     assert sum(metrics["rejections"].values()) > 0
+    quality = json.loads((repo / "metrics" / "retarget_quality.json").read_text())
+    assert set(quality) == {"g1", "h1_2"}
+    for robot, methods in quality.items():
+        assert set(methods) == {"ik", "sink", "sink_feasibility", "sink_feasibility_ground", "physink"}
+        physink = methods["physink"]
+        assert physink["clips"] == metrics["kept_chunks"] and physink["joint_feasibility"] >= 99.0
+        assert physink["motion_fidelity"] >= 95.0 and physink["non_floating"] >= 99.0
 
     second = run(["dvc", "repro"], repo)
     assert _ran(second) == set() and "Data and pipelines are up to date" in second
@@ -57,7 +68,7 @@ def test_repro_noop_and_incremental_rerun(repo):
     conf.write_text(conf.read_text().replace("root_jerk_max: 50.0", "root_jerk_max: 20.0"))
     run([sys.executable, "-m", "stages.compose"], repo)
     third = run(["dvc", "repro"], repo)
-    assert _ran(third) == {"curate@synthetic", "curation_summary"}
+    assert _ran(third) == {"curate@synthetic", "curation_summary", *RETARGET}  # and what uses them
     stricter = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
     assert stricter["rejections"]["root_jerk"] > metrics["rejections"]["root_jerk"]
     assert stricter["input_clips"] == metrics["input_clips"]

@@ -166,3 +166,13 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         print(f"dask: {d['frames']} synthetic frames, " + ", ".join(
             f"{k}={v:.2f}" for k, v in d.items() if k.endswith(("_s", "speedup", "control"))))
     return result
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", type=Path, help="write the results here")
+    parser.add_argument("--min-seconds", type=float, default=3.0,
+                        help="repeat each source until this much work was timed")
+    parser.add_argument("--synthetic-clips-per-kind", type=int, default=8)
+    parser.add_argument("--skip-shared", action="store_true", help="synthetic data only")
+    parser.add_argument("--workers", default="1,2", help="dask worker counts for the speed-up ('' to skip)")
+    parser.add_argument("--speedup-clips-per-kind", type=int, default=24)

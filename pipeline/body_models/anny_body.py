@@ -21,6 +21,8 @@ The first construction of an Anny model builds a cache under ``$ANNY_CACHE_DIR``
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from pipeline.body_models.base import PosedBody, canonical_global_rotations
@@ -49,6 +51,12 @@ def build_cache() -> None:
     import anny
 
     anny.Anny(**_ANNY_ARGS)
+
+
+@functools.lru_cache(maxsize=8)
+def fitted_anny(phenotypes: tuple[tuple[str, float], ...]) -> "AnnyBody":
+    """An Anny body with these phenotypes (e.g. fitted to a robot), built once per process."""
+    return AnnyBody(dict(phenotypes))
 
 
 def select_foot_vertices(vertices: np.ndarray, bone_heads: dict[str, np.ndarray],
@@ -98,6 +106,21 @@ class AnnyBody:
         self._foot_rest = torch.cat([rest_v, torch.ones(len(flat), 1)], dim=-1)
         self._foot_weights = model.vertex_bone_weights[flat]
         self._foot_bones = model.vertex_bone_indices[flat]
+
+    @property
+    def phenotype_labels(self) -> list[str]:
+        return list(self._model.phenotype_labels)
+
+    def rest_joints(self, phenotypes):
+        """Rest-pose SMPL joint positions (22, 3), Y-up, as a differentiable function of a
+        phenotype tensor (len(phenotype_labels),) in [0, 1]."""
+        torch = self._torch
+        model = self._model
+        empty = torch.zeros((1, 0), dtype=phenotypes.dtype)
+        coeffs = model._get_phenotype_blendshape_coefficients(
+            phenotypes[None], torch.zeros((1, len(model.local_change_labels)), dtype=phenotypes.dtype)
+            if model.local_change_labels else empty, empty)
+        return model.get_rest_model(coeffs)["rest_bone_heads"][0, self._joint_bones]
 
     def _pose_parameters(self, params: SmplParams, start: int, stop: int):
         torch = self._torch

@@ -22,6 +22,8 @@ HUMAN_MOTION_VERSION = 1
 CURATED_CHUNK_VERSION = 1
 CHUNK_REPORT_VERSION = 1
 REJECTS_VERSION = 1
+ROBOT_MOTION_VERSION = 1
+RETARGET_METRICS_VERSION = 1
 
 
 def frames_of(width: int, value: pa.DataType = pa.float32()) -> pa.DataType:
@@ -100,7 +102,40 @@ REJECTS = _schema("rejects", REJECTS_VERSION, [
     pa.field("problem", pa.string(), nullable=False),
 ])
 
-SCHEMAS = {s.metadata[b"phuma.schema"].decode(): s for s in (HUMAN_MOTION, CURATED_CHUNK, CHUNK_REPORT, REJECTS)}
+ROBOT_MOTION = _schema("robot_motion", ROBOT_MOTION_VERSION, [
+    pa.field("chunk_id", pa.string(), nullable=False),
+    pa.field("clip_id", pa.string(), nullable=False),
+    pa.field("source_file", pa.string(), nullable=False),
+    pa.field("chunk_index", pa.int32(), nullable=False),
+    pa.field("start_frame", pa.int32(), nullable=False),
+    pa.field("method", pa.string(), nullable=False),
+    pa.field("fps", pa.float64(), nullable=False),
+    pa.field("num_frames", pa.int32(), nullable=False),
+    pa.field("root_pos", frames_of(3), nullable=False),      # pelvis position, world, m
+    pa.field("root_quat", frames_of(4), nullable=False),     # pelvis orientation, wxyz
+    pa.field("joint_pos", pa.list_(pa.list_(pa.float32())), nullable=False),  # rad, joint_names order
+    pa.field("joint_names", pa.list_(pa.string()), nullable=False),
+    pa.field("contacts", frames_of(NUM_REGIONS, pa.bool_()), nullable=False),  # the human's labels
+])
+
+#: Per-chunk quality columns (see :mod:`pipeline.retarget.metrics`).
+QUALITY = ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetration",
+           "non_skating", "mpjpe_cm", "mpjpe_root_relative_cm", "orientation_error_deg",
+           "joint_jerk", "root_jerk")
+
+RETARGET_METRICS = _schema("retarget_metrics", RETARGET_METRICS_VERSION, [
+    pa.field("chunk_id", pa.string(), nullable=False),
+    pa.field("clip_id", pa.string(), nullable=False),
+    pa.field("method", pa.string(), nullable=False),
+    pa.field("frames", pa.int32(), nullable=False),
+    pa.field("contact_pairs", pa.int32(), nullable=False),
+    pa.field("skating_pairs", pa.int32(), nullable=False),
+    *[pa.field(q, pa.float64()) for q in QUALITY],
+    pa.field("solver_seconds", pa.float64(), nullable=False),
+    pa.field("iterations", pa.int32(), nullable=False),
+])
+
+SCHEMAS = {s.metadata[b"phuma.schema"].decode(): s for s in (HUMAN_MOTION, CURATED_CHUNK, CHUNK_REPORT, REJECTS, ROBOT_MOTION, RETARGET_METRICS)}
 
 
 class SchemaError(ValueError):

@@ -174,3 +174,34 @@ def rejects_table(rows: Iterable[dict[str, str]]) -> pa.Table:
     """Rejected-input table (:data:`pipeline.io.schema.REJECTS`)."""
     rows = list(rows)
     return pa.Table.from_pylist(rows, schema=S.REJECTS) if rows else S.REJECTS.empty_table()
+
+
+def robot_motion_table(rows: Sequence[dict]) -> pa.Table:
+    """Robot-motion table (:data:`pipeline.io.schema.ROBOT_MOTION`) from per-chunk dicts with
+    the schema's columns (per-frame arrays as numpy arrays)."""
+    columns: dict[str, pa.Array] = {
+        name: pa.array([r[name] for r in rows], S.ROBOT_MOTION.field(name).type)
+        for name in ("chunk_id", "clip_id", "source_file", "chunk_index", "start_frame", "method",
+                     "fps", "num_frames", "joint_names")
+    }
+    columns["root_pos"] = frames_column([r["root_pos"] for r in rows], 3)
+    columns["root_quat"] = frames_column([r["root_quat"] for r in rows], 4)
+    columns["contacts"] = frames_column([r["contacts"] for r in rows], NUM_REGIONS, pa.bool_())
+    joints = [np.asarray(r["joint_pos"], np.float32) for r in rows]
+    widths = {j.shape[1] for j in joints}
+    if len(widths) > 1:
+        raise ValueError(f"one robot per table: joint counts {sorted(widths)}")
+    width = widths.pop() if widths else 0
+    frames = sum(len(j) for j in joints)
+    flat = np.concatenate([j.reshape(-1) for j in joints]) if joints else np.zeros(0, np.float32)
+    inner = pa.ListArray.from_arrays(pa.array((np.arange(frames + 1) * width).astype(np.int32)),
+                                     pa.array(flat))
+    outer = np.concatenate([[0], np.cumsum([len(j) for j in joints])]).astype(np.int32)
+    columns["joint_pos"] = pa.ListArray.from_arrays(pa.array(outer), inner)
+    return _table(columns, S.ROBOT_MOTION)
+
+
+def retarget_metrics_table(rows: Sequence[dict]) -> pa.Table:
+    """Per-chunk retargeting quality (:data:`pipeline.io.schema.RETARGET_METRICS`)."""
+    return pa.Table.from_pylist(list(rows), schema=S.RETARGET_METRICS) if rows else \
+        S.RETARGET_METRICS.empty_table()

@@ -1,0 +1,39 @@
+# Retargeting (PhySINK and baselines): pipeline.retarget.run.RetargetConfig.
+method: physink            # the method whose output is the retargeted dataset
+evaluate: [ik, sink, sink_feasibility, sink_feasibility_ground, physink]   # quality measured for each
+max_eval_chunks: 24        # evaluate the other methods on the first N chunks of each source (null: all)
+chunks_per_shard: 16
+ground_band: 0.025         # re-grounding of the shape-adapted human (m)
+
+fidelity:                  # shared by sink, sink_* and physink (pipeline.retarget.physink.Weights)
+  keypoint: 1.0            # global match, L1 (m)
+  bone_vector: 1.0         # local match, position (m)
+  bone_direction: 0.3      # local match, direction
+  smooth_root: 1.0         # second differences of the root position (m)
+  smooth_rotation: 0.1     # ... of the root rotation (rad)
+  smooth_joint: 0.02       # ... of the joint angles (rad)
+
+methods:                   # physics terms added to the fidelity terms
+  sink: {}
+  sink_feasibility: {limits: true, feasibility_velocity: 1000.0}
+  sink_feasibility_ground: {limits: true, feasibility_velocity: 1000.0, ground: 100.0}
+  physink: {limits: true, feasibility_velocity: 1000.0, ground: 100.0, skate: 1000.0, penetration: 100.0}
+
+solver:                    # Levenberg-Marquardt (pipeline.retarget.physink.SolverSettings)
+  max_iterations: 8
+  warm_start_iterations: 2
+  tolerance: 3.0e-3
+  damping: 1.0e-3
+  irls_epsilon_m: 0.01
+  skate_epsilon_m: 0.002
+  max_retries: 8          # rejected steps before giving up (damping x10 each)
+  max_step: 1.0            # trust region: no variable moves more than this per step (m, rad)
+  hinge_margin: 0.1        # speed hinges gain curvature from 90% of their limit
+  hinge_margin_m: 0.005    # the penetration hinge from 5 mm above the ground
+
+ik:                        # mink baseline (pipeline.retarget.ik.IkSettings)
+  posture_cost: 0.01
+  iterations: 4
+  dt: 0.1
+  damping: 1.0e-3
+  solver: daqp

@@ -1,0 +1,1 @@
+"""Retargeting human motion to a robot: shape adaptation (SINK), targets, PhySINK, baselines."""

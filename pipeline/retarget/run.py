@@ -1,0 +1,105 @@
+"""Retargeting one chunk with any method: targets, initial guess, solve, quality.
+
+Methods (``conf/retarget/default.yaml``), the rows of the paper's Table 2:
+
+* ``ik``: per-frame mink IK on uniformly scaled human keypoints (:mod:`pipeline.retarget.ik`);
+* ``sink``: shape-adapted targets, fidelity terms only (keypoints, bones, smoothness);
+* ``sink_feasibility``: + joint position box and velocity hinge;
+* ``sink_feasibility_ground``: + grounding of the sole points on contact frames;
+* ``physink``: + anti-skating and the one-sided ground-penetration term (all terms).
+
+The PhySINK-family methods share the fidelity weights and add their physics terms on top.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pipeline.config import build
+from pipeline.retarget.ik import IkSettings, MinkIk, qpos_to_trajectory
+from pipeline.retarget.metrics import ClipQuality, clip_quality
+from pipeline.retarget.physink import Problem, RobotTrajectory, SolverSettings, Weights, solve
+from pipeline.retarget.shape import RobotProportions, robot_proportions
+from pipeline.retarget.targets import Targets, make_targets
+from pipeline.robots.kinematics import Kinematics
+from pipeline.robots.model import RobotModel
+from pipeline.rotations import matrix_to_quat
+
+
+@dataclass(frozen=True)
+class RetargetConfig:
+    """``conf/retarget/default.yaml``."""
+
+    method: str = "physink"
+    evaluate: tuple[str, ...] = ("ik", "sink", "sink_feasibility", "sink_feasibility_ground", "physink")
+    fidelity: dict[str, float] = field(default_factory=dict)
+    methods: dict[str, dict[str, Any]] = field(default_factory=dict)
+    solver: SolverSettings = field(default_factory=SolverSettings)
+    ik: IkSettings = field(default_factory=IkSettings)
+    ground_band: float = 0.025
+    chunks_per_shard: int = 16
+    max_eval_chunks: int | None = None
+
+    def weights(self, method: str) -> Weights:
+        if method not in self.methods:
+            raise KeyError(f"unknown retargeting method {method!r}; configured: {sorted(self.methods)}")
+        return build(Weights, {**self.fidelity, **self.methods[method]})
+
+
+@dataclass
+class RetargetResult:
+    method: str
+    trajectory: RobotTrajectory
+    quality: ClipQuality
+    seconds: float
+    iterations: int
+
+
+class Retargeter:
+    """Everything one process needs to retarget chunks to one robot (built once, reused)."""
+
+    def __init__(self, robot: RobotModel, config: RetargetConfig) -> None:
+        self.robot, self.config = robot, config
+        self.kin = Kinematics(robot)
+        self.proportions: RobotProportions = robot_proportions(robot)
+        self._ik: MinkIk | None = None
+
+    def targets(self, joints: np.ndarray, foot_points: np.ndarray, contacts: np.ndarray,
+                fps: float, uniform: bool = False) -> Targets:
+        return make_targets(self.robot, self.proportions, joints, foot_points, contacts, fps,
+                            self.config.ground_band, uniform=uniform)
+
+    def start(self, targets: Targets) -> RobotTrajectory:
+        """Initial guess: root at the human pelvis, in the pelvis frame; joints at the default pose."""
+        frames = targets.num_frames
+        joints = np.tile(self.robot.pose_vector(self.robot.config.default_pose), (frames, 1))
+        pelvis = int(np.flatnonzero(self.robot.keypoint_smpl == 0)[0])
+        return RobotTrajectory(targets.keypoints[:, pelvis].copy(), targets.root_rot.copy(), joints)
+
+    def run(self, method: str, joints: np.ndarray, foot_points: np.ndarray, contacts: np.ndarray,
+            fps: float) -> RetargetResult:
+        """Retarget one chunk (shape-adapted joints are computed here) with ``method``."""
+        clock = time.perf_counter()
+        targets = self.targets(joints, foot_points, contacts, fps, uniform=method == "ik")
+        start = self.start(targets)
+        if method == "ik":
+            if self._ik is None:
+                self._ik = MinkIk(self.robot, self.config.ik)
+            qpos = self._ik.solve(targets.keypoints, start.root_pos[0], matrix_to_quat(start.root_rot[0]))
+            trajectory = RobotTrajectory(*qpos_to_trajectory(qpos))
+            iterations = self.config.ik.iterations * targets.num_frames
+        else:
+            problem = Problem(self.robot, self.kin, targets, self.config.weights(method), self.config.solver)
+            trajectory, info = solve(problem, start)
+            iterations = info.iterations
+        seconds = time.perf_counter() - clock
+        # every method is measured against the shape-adapted targets (IK solved unadapted ones)
+        reference = targets if method != "ik" else self.targets(joints, foot_points, contacts, fps)
+        points = self.kin.points(self.robot.configuration(trajectory.root_pos, trajectory.root_rot,
+                                                          trajectory.joints))
+        quality = clip_quality(self.robot, reference, points, trajectory.joints, trajectory.root_pos)
+        return RetargetResult(method, trajectory, quality, seconds, iterations)

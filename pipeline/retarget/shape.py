@@ -1,0 +1,111 @@
+"""Shape adaptation (SINK): the human body made to the robot's proportions.
+
+Robot proportions are measured on the robot's ``t_pose`` (arms out, legs straight). The human
+side is adapted in two steps:
+
+1. **Body model fit** (SMPL-parameter sources only), once per robot and body model: Anny
+   phenotypes (or SMPL-X betas) minimising the squared differences between the body's rest bone
+   lengths and the robot's (:func:`fit_body_shape`). Chunks are re-posed with the fitted body and
+   re-grounded.
+2. **Per-bone scaling** (every source; the only adaptation a skeleton-only source allows): each
+   SMPL bone is scaled to the robot's length of the bone group it belongs to, and the pelvis
+   trajectory by the leg-length ratio, so that planted feet stay planted
+   (:func:`scale_skeleton`). After step 1 these scales are close to 1.
+
+Scale groups (robot length / human length): hip offset, thigh, shin (also the foot), upper arm,
+forearm, and the torso (pelvis to shoulder; also spine, neck, head and collars). Left and right
+use their own lengths.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.robots.kinematics import Kinematics
+from pipeline.robots.model import RobotModel
+from pipeline.skeleton import JOINT_INDEX as J
+from pipeline.skeleton import SMPL_JOINTS, SMPL_PARENTS
+
+#: Robot point pairs and human joint pairs measuring each scale group.
+GROUPS: dict[str, tuple[str, str]] = {
+    "left_hip_offset": ("pelvis", "left_hip"), "right_hip_offset": ("pelvis", "right_hip"),
+    "left_thigh": ("left_hip", "left_knee"), "right_thigh": ("right_hip", "right_knee"),
+    "left_shin": ("left_knee", "left_ankle"), "right_shin": ("right_knee", "right_ankle"),
+    "left_torso": ("pelvis", "left_shoulder"), "right_torso": ("pelvis", "right_shoulder"),
+    "left_upper_arm": ("left_shoulder", "left_elbow"), "right_upper_arm": ("right_shoulder", "right_elbow"),
+    "left_forearm": ("left_elbow", "left_wrist"), "right_forearm": ("right_elbow", "right_wrist"),
+}
+
+#: Scale group of the bone ending at each SMPL joint (joint 0, the pelvis, has no bone).
+BONE_GROUP: dict[str, str] = {
+    "left_hip": "left_hip_offset", "right_hip": "right_hip_offset",
+    "left_knee": "left_thigh", "right_knee": "right_thigh",
+    "left_ankle": "left_shin", "right_ankle": "right_shin",
+    "left_foot": "left_shin", "right_foot": "right_shin",
+    "spine1": "torso", "spine2": "torso", "spine3": "torso", "neck": "torso", "head": "torso",
+    "left_collar": "left_torso", "right_collar": "right_torso",
+    "left_shoulder": "left_torso", "right_shoulder": "right_torso",
+    "left_elbow": "left_upper_arm", "right_elbow": "right_upper_arm",
+    "left_wrist": "left_forearm", "right_wrist": "right_forearm",
+}
+
+
+@dataclass(frozen=True)
+class RobotProportions:
+    """Lengths (m) of the scale groups on the robot's t-pose, and its leg length."""
+
+    lengths: dict[str, float]
+
+    @property
+    def leg(self) -> float:
+        return 0.5 * sum(self.lengths[f"{s}_thigh"] + self.lengths[f"{s}_shin"] for s in ("left", "right"))
+
+
+def robot_proportions(robot: RobotModel) -> RobotProportions:
+    """Group lengths measured by forward kinematics on ``t_pose``."""
+    kin = Kinematics(robot)
+    q = robot.configuration(np.array([[0.0, 0.0, robot.config.default_root_height]]),
+                            np.eye(3)[None], robot.pose_vector(robot.config.t_pose)[None])
+    points = kin.points(q)[0]
+    index = {name: i for i, name in enumerate(robot.point_names)}
+    robot_points = {smpl: index[point] for smpl, point in robot.config.keypoints.items()}
+    lengths = {g: float(np.linalg.norm(points[robot_points[b]] - points[robot_points[a]]))
+               for g, (a, b) in GROUPS.items()}
+    return RobotProportions(lengths)
+
+
+def human_lengths(joints: np.ndarray) -> dict[str, float]:
+    """Median group lengths (m) of a clip's joints (T, 22, 3)."""
+    return {g: float(np.median(np.linalg.norm(joints[:, J[b]] - joints[:, J[a]], axis=-1)))
+            for g, (a, b) in GROUPS.items()}
+
+
+def bone_scales(human: dict[str, float], robot: RobotProportions) -> tuple[np.ndarray, float]:
+    """Scale of the bone ending at each SMPL joint (22,) and of the pelvis trajectory."""
+    ratio = {g: robot.lengths[g] / max(human[g], 1e-6) for g in GROUPS}
+    ratio["torso"] = 0.5 * (ratio["left_torso"] + ratio["right_torso"])
+    scales = np.ones(len(SMPL_JOINTS))
+    for name, group in BONE_GROUP.items():
+        scales[J[name]] = ratio[group]
+    human_leg = 0.5 * sum(human[f"{s}_thigh"] + human[f"{s}_shin"] for s in ("left", "right"))
+    return scales, robot.leg / max(human_leg, 1e-6)
+
+
+def scale_skeleton(joints: np.ndarray, foot_points: np.ndarray, scales: np.ndarray,
+                   root_scale: float) -> tuple[np.ndarray, np.ndarray]:
+    """Joints (T, 22, 3) rebuilt from the scaled pelvis outwards with bone ``k`` scaled by
+    ``scales[k]``; foot points (T, 4, K, 3) follow their ankle and scale with the shin. The
+    pelvis trajectory is scaled about the origin (ground z = 0 stays at 0)."""
+    out = np.empty_like(joints, dtype=np.float64)
+    out[:, 0] = root_scale * joints[:, 0]
+    for k in range(1, len(SMPL_PARENTS)):
+        p = SMPL_PARENTS[k]
+        out[:, k] = out[:, p] + scales[k] * (joints[:, k] - joints[:, p])
+    feet = np.empty_like(foot_points, dtype=np.float64)
+    for region, side in enumerate(("left", "left", "right", "right")):
+        ankle = J[f"{side}_ankle"]
+        rel = foot_points[:, region] - joints[:, None, ankle]
+        feet[:, region] = out[:, None, ankle] + scales[ankle] * rel
+    return out, feet

@@ -1,0 +1,67 @@
+"""Per-frame human targets of one chunk for one robot (Z-up metres, ground at z = 0).
+
+From a curated chunk: (SMPL-parameter chunks) re-posed with the body fitted to the robot, then
+every bone scaled to the robot's proportions (:mod:`pipeline.retarget.shape`), then re-grounded
+with the curation's ground estimator, since scaling moves the soles. Contact labels are the
+human's curated ones. The initial root orientation is the human pelvis frame (x forward, y
+towards the left hip, z up along the spine).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.curation.ground import estimate_ground
+from pipeline.retarget.shape import RobotProportions, bone_scales, human_lengths, scale_skeleton
+from pipeline.robots.model import RobotModel
+from pipeline.skeleton import JOINT_INDEX as J
+
+
+@dataclass(frozen=True)
+class Targets:
+    fps: float
+    joints: np.ndarray  # (T, 22, 3) shape-adapted human joints
+    foot_points: np.ndarray  # (T, 4, K, 3)
+    contacts: np.ndarray  # (T, 4) bool
+    keypoints: np.ndarray  # (T, K, 3)
+    bones: np.ndarray  # (T, B, 3)
+    root_rot: np.ndarray  # (T, 3, 3) human pelvis frame
+
+    @property
+    def num_frames(self) -> int:
+        return int(self.joints.shape[0])
+
+    @property
+    def bone_units(self) -> np.ndarray:
+        return self.bones / np.maximum(np.linalg.norm(self.bones, axis=-1, keepdims=True), 1e-9)
+
+
+def pelvis_frames(joints: np.ndarray) -> np.ndarray:
+    """Rotation matrices (T, 3, 3) with columns forward, left, up of the human pelvis."""
+    left = joints[:, J["left_hip"]] - joints[:, J["right_hip"]]
+    left /= np.maximum(np.linalg.norm(left, axis=-1, keepdims=True), 1e-9)
+    up = joints[:, J["spine3"]] - joints[:, J["pelvis"]]
+    up = up - np.sum(up * left, -1, keepdims=True) * left
+    up /= np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-9)
+    return np.stack([np.cross(left, up), left, up], axis=-1)
+
+
+def make_targets(robot: RobotModel, proportions: RobotProportions, joints: np.ndarray,
+                 foot_points: np.ndarray, contacts: np.ndarray, fps: float,
+                 ground_band: float = 0.025, uniform: bool = False) -> Targets:
+    """Targets from a chunk's (already re-posed) joints (T, 22, 3), foot points and contacts.
+    ``uniform``: scale every bone by the leg-length ratio instead (no shape adaptation, as for
+    the IK baseline)."""
+    scales, root_scale = bone_scales(human_lengths(joints), proportions)
+    if uniform:
+        scales = np.full_like(scales, root_scale)
+    scaled, feet = scale_skeleton(joints, foot_points, scales, root_scale)
+    ground = estimate_ground(feet, ground_band)
+    scaled[..., 2] -= ground
+    feet[..., 2] -= ground
+    a, b = robot.bone_smpl[:, 0], robot.bone_smpl[:, 1]
+    return Targets(fps=fps, joints=scaled, foot_points=feet, contacts=np.asarray(contacts, bool),
+                   keypoints=scaled[:, robot.keypoint_smpl], bones=scaled[:, b] - scaled[:, a],
+                   root_rot=pelvis_frames(scaled))

@@ -1,0 +1,41 @@
+"""Robot configuration (``conf/robot/<name>.yaml``): everything retargeting needs to know about a
+robot besides its model file. Adding a robot is one such file, no code; see the README.
+
+* ``points``: named points on links, each a link (an MJCF body) and an optional offset in that
+  link's frame (metres). Keypoints, bone ends and sole points all refer to these names, so a
+  stock MJCF without keypoint bodies works.
+* ``keypoints``: SMPL joint -> robot point matched in position (global match).
+* ``bones``: ``[human parent, human child, robot parent point, robot child point]`` matched in
+  vector and direction (local match).
+* ``feet``: the four sole points [left_heel, left_toe, right_heel, right_toe] -> robot point;
+  grounded and kept from skating on the human's contact frames.
+* ``velocity_limits``: rad/s per joint name, ``default`` for the others.
+* ``default_pose`` / ``t_pose``: joint angles (rad) of the rest pose and of the arms-out pose used
+  to fit the human body's proportions; unlisted joints are 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class LinkPoint:
+    link: str
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    name: str
+    points: dict[str, LinkPoint]
+    keypoints: dict[str, str]
+    bones: tuple[tuple[str, str, str, str], ...]
+    feet: dict[str, str]
+    mjcf: str | None = None
+    robot_description: str | None = None
+    limit_factor: float = 0.98
+    velocity_limits: dict[str, float] = field(default_factory=dict)
+    default_pose: dict[str, float] = field(default_factory=dict)
+    default_root_height: float = 0.8
+    t_pose: dict[str, float] = field(default_factory=dict)

@@ -1,0 +1,148 @@
+"""The robot: an immutable Pinocchio model plus the retargeting correspondences, and the
+Pinocchio-based kinematics of named points (positions and world-frame Jacobians).
+
+Configuration vectors are Pinocchio's: ``q = [root position (3, world), root quaternion (4,
+xyzw), joint angles (n)]``; velocities ``v = [linear (3), angular (3) in the root frame, joint
+rates (n)]``. MuJoCo stores the same root quaternion as wxyz; :func:`mujoco_qpos` converts.
+Every MJCF hinge is a degree of freedom (nothing is frozen).
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from pipeline.robots.config import RobotConfig
+from pipeline.skeleton import FOOT_REGIONS, JOINT_INDEX
+
+
+def mjcf_path(config: RobotConfig) -> Path:
+    """The robot's MJCF file: ``mjcf`` if given, else the ``robot_descriptions`` module's."""
+    if config.mjcf:
+        path = Path(config.mjcf)
+        if not path.is_file():
+            raise FileNotFoundError(f"robot {config.name}: MJCF file {path} not found")
+        return path
+    if config.robot_description:
+        module = importlib.import_module(f"robot_descriptions.{config.robot_description}")
+        return Path(module.MJCF_PATH)
+    raise ValueError(f"robot {config.name}: give `mjcf` or `robot_description`")
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """Immutable robot description. Point ``i`` is attached to Pinocchio joint
+    ``point_joint[i]`` at ``point_offset[i]`` (joint frame); ``point_support[i]`` marks the
+    velocity coordinates that move it."""
+
+    config: RobotConfig
+    path: Path
+    model: pin.Model
+    joint_names: tuple[str, ...]
+    lower: np.ndarray  # (n,) limit_factor * MJCF range
+    upper: np.ndarray
+    velocity_limit: np.ndarray  # (n,) limit_factor * rad/s
+    point_names: tuple[str, ...]
+    point_joint: np.ndarray
+    point_offset: np.ndarray
+    point_support: np.ndarray  # (P, nv) bool
+    keypoint_points: np.ndarray  # (K,) point indices
+    keypoint_smpl: np.ndarray  # (K,) SMPL joint indices
+    bone_points: np.ndarray  # (B, 2)
+    bone_smpl: np.ndarray  # (B, 2)
+    foot_points: np.ndarray  # (4,) in FOOT_REGIONS order
+
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+    @property
+    def num_joints(self) -> int:
+        return len(self.joint_names)
+
+    def pose_vector(self, joints: dict[str, float]) -> np.ndarray:
+        """Joint angles (n,) from a name -> angle mapping (others 0), clipped to the limits."""
+        unknown = sorted(set(joints) - set(self.joint_names))
+        if unknown:
+            raise KeyError(f"robot {self.name}: unknown joints {unknown}")
+        q = np.array([joints.get(n, 0.0) for n in self.joint_names], dtype=np.float64)
+        return np.clip(q, self.lower, self.upper)
+
+    def configuration(self, root_pos: np.ndarray, root_rot: np.ndarray, joints: np.ndarray) -> np.ndarray:
+        """Pinocchio configurations (T, nq) from root positions (T, 3), root rotation matrices
+        (T, 3, 3) and joint angles (T, n)."""
+        from pipeline.rotations import matrix_to_quat, wxyz_to_xyzw
+
+        return np.concatenate([root_pos, wxyz_to_xyzw(matrix_to_quat(root_rot)), joints], axis=-1)
+
+
+def load_robot(config: RobotConfig) -> RobotModel:
+    """Build the Pinocchio model (free base) from the MJCF and resolve the correspondences."""
+    path = mjcf_path(config)
+    model = pin.buildModelFromMJCF(str(path))
+    if model.joints[1].shortname() != "JointModelFreeFlyer":
+        raise ValueError(f"robot {config.name}: the MJCF root body has no free joint")
+    names = tuple(model.names[j] for j in range(2, model.njoints))
+    if any(model.joints[j].nq != 1 for j in range(2, model.njoints)):
+        raise ValueError(f"robot {config.name}: only hinge/slide joints are supported below the root")
+    factor = config.limit_factor
+    lower = factor * np.asarray(model.lowerPositionLimit[7:], dtype=np.float64)
+    upper = factor * np.asarray(model.upperPositionLimit[7:], dtype=np.float64)
+    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
+        raise ValueError(f"robot {config.name}: every joint needs a range in the MJCF")
+    default = config.velocity_limits.get("default")
+    unknown = sorted(set(config.velocity_limits) - set(names) - {"default"})
+    if unknown:
+        raise KeyError(f"robot {config.name}: velocity limits for unknown joints {unknown}")
+    missing = [n for n in names if n not in config.velocity_limits and default is None]
+    if missing:
+        raise KeyError(f"robot {config.name}: no velocity limit for {missing} (and no default)")
+    velocity = factor * np.array([config.velocity_limits.get(n, default) for n in names], dtype=np.float64)
+
+    point_names = tuple(config.points)
+    joint_ids, offsets = [], []
+    for pname, point in config.points.items():
+        if not model.existFrame(point.link):
+            raise KeyError(f"robot {config.name}: point {pname!r} names link {point.link!r}, "
+                           f"which is not in {path.name}")
+        frame = model.frames[model.getFrameId(point.link)]
+        joint_ids.append(frame.parentJoint)
+        offsets.append(frame.placement.act(np.asarray(point.offset, dtype=np.float64)))
+    support = np.zeros((len(point_names), model.nv), dtype=bool)
+    for i, joint in enumerate(joint_ids):
+        for j in model.supports[joint]:
+            if j > 0:
+                support[i, model.idx_vs[j]:model.idx_vs[j] + model.nvs[j]] = True
+
+    def point(name: str) -> int:
+        if name not in config.points:
+            raise KeyError(f"robot {config.name}: unknown point {name!r}; points: {list(config.points)}")
+        return point_names.index(name)
+
+    def smpl(name: str) -> int:
+        if name not in JOINT_INDEX:
+            raise KeyError(f"robot {config.name}: {name!r} is not an SMPL joint")
+        return JOINT_INDEX[name]
+
+    missing_feet = [r for r in FOOT_REGIONS if r not in config.feet]
+    if missing_feet:
+        raise KeyError(f"robot {config.name}: feet lack {missing_feet}")
+    return RobotModel(
+        config=config, path=path, model=model, joint_names=names, lower=lower, upper=upper,
+        velocity_limit=velocity, point_names=point_names, point_joint=np.array(joint_ids),
+        point_offset=np.array(offsets), point_support=support,
+        keypoint_points=np.array([point(p) for p in config.keypoints.values()]),
+        keypoint_smpl=np.array([smpl(j) for j in config.keypoints]),
+        bone_points=np.array([[point(b[2]), point(b[3])] for b in config.bones]),
+        bone_smpl=np.array([[smpl(b[0]), smpl(b[1])] for b in config.bones]),
+        foot_points=np.array([point(config.feet[r]) for r in FOOT_REGIONS]),
+    )
+
+
+def mujoco_qpos(q: np.ndarray) -> np.ndarray:
+    """MuJoCo ``qpos`` (root quaternion wxyz) from Pinocchio configurations (xyzw)."""
+    return np.concatenate([q[..., :3], q[..., [6, 3, 4, 5]], q[..., 7:]], axis=-1)

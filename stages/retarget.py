@@ -1,0 +1,101 @@
+"""Stage ``retarget@<robot>``: retarget every kept chunk of every source to one robot.
+
+The dataset method (``retarget.method``, PhySINK) runs on every chunk; every method in
+``retarget.evaluate`` is also measured (on the first ``retarget.max_eval_chunks`` chunks of each
+source, all by default). Outputs, per source partition: ``retargeted/robot=<r>/source=<s>``
+(robot motion), ``retarget_clip_metrics/robot=<r>/source=<s>`` (per-chunk quality of each method),
+``retarget_rejects/robot=<r>`` and ``retarget_stats/robot=<r>/stats.json``.
+
+Under a Hydra multirun (``python -m stages.retarget -m robot_name=g1 retarget.fidelity.keypoint=0.5,1``)
+each job writes into its own job directory instead, ``<sweep dir>/<job>/data`` and ``.../metrics``,
+so runs never overwrite each other; ``python -m stages.collect_sweep <sweep dir>`` tabulates them.
+"""
+
+from __future__ import annotations
+
+import json
+
+import hydra
+import pyarrow.parquet as pq
+from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
+from omegaconf import DictConfig, OmegaConf
+
+from pipeline.config import build
+from pipeline.io import schema
+from pipeline.io.parquet import shard_name, shard_paths, write_json, write_table
+from pipeline.io.tables import rejects_table
+from pipeline.parallel import executor
+from pipeline.retarget.run import RetargetConfig
+from pipeline.tasks import RetargetTask, retarget_shard
+from stages._common import (
+    HYDRA, dataset_path, fresh_dir, log, parallel_config, partition, plain, require_robot,
+    robot_config,
+)
+
+
+OUTPUTS = {"retargeted": "data/retargeted", "retarget_clip_metrics": "data/retarget_metrics",
+           "retarget_rejects": "data/rejects/retarget", "retarget_stats": "data/retarget_stats",
+           "retarget_quality": "metrics/retarget_quality.json"}
+
+
+def redirect_multirun_outputs(cfg: DictConfig) -> list[str]:
+    """In a Hydra multirun, point this stage's outputs (not its inputs) into the job's
+    directory; return the job's overrides (empty otherwise)."""
+    if not HydraConfig.initialized() or HydraConfig.get().mode != RunMode.MULTIRUN:
+        return []
+    job_dir = HydraConfig.get().runtime.output_dir
+    for name, relative in OUTPUTS.items():
+        OmegaConf.update(cfg, f"catalog.datasets.{name}.path", f"{job_dir}/{relative}")
+    return list(HydraConfig.get().overrides.task)
+
+
+@hydra.main(**HYDRA)
+def main(cfg: DictConfig) -> None:
+    overrides = redirect_multirun_outputs(cfg)
+    name = require_robot(cfg)
+    robot = robot_config(cfg, name)
+    config = build(RetargetConfig, plain(cfg.retarget))
+    shape = json.loads((dataset_path(cfg, "body_shape") / f"robot={name}" / "shape.json").read_text())
+    tasks, sources = [], []
+    for source in sorted(cfg.sources):
+        curated = shard_paths(partition(cfg, "curated_chunks", source))
+        motion_dir = fresh_dir(dataset_path(cfg, "retargeted") / f"robot={name}" / f"source={source}")
+        metrics_dir = fresh_dir(dataset_path(cfg, "retarget_clip_metrics") / f"robot={name}" / f"source={source}")
+        budget = config.max_eval_chunks
+        for i, path in enumerate(curated):
+            rows = pq.ParquetFile(path).metadata.num_rows
+            evaluate = None if budget is None else min(budget, rows)
+            budget = None if budget is None else budget - evaluate
+            tasks.append(RetargetTask(
+                shard=i, chunks_path=str(path), motion_path=str(motion_dir / shard_name(i)),
+                metrics_path=str(metrics_dir / shard_name(i)), robot=robot, config=config,
+                body_fit=shape["body_fit"], body_model_dir=cfg.body_model.model_dir,
+                evaluate_chunks=evaluate))
+            sources.append(source)
+    with executor(parallel_config(cfg)) as run:
+        results = run(retarget_shard, tasks, f"retarget {name}")
+    rejects = [row for r in results for row in r.rejects]
+    rejects_dir = fresh_dir(dataset_path(cfg, "retarget_rejects") / f"robot={name}")
+    write_table(rejects_table(rejects), rejects_dir / shard_name(0), schema.REJECTS)
+    stats: dict = {"robot": name, "overrides": overrides, "sources": {}}
+    for source, result in zip(sources, results):
+        entry = stats["sources"].setdefault(source, {"chunks": 0, "frames": 0, "seconds": {}, "frames_by_method": {}})
+        entry["chunks"] += result.chunks
+        entry["frames"] += result.frames
+        for method, value in result.seconds.items():
+            entry["seconds"][method] = entry["seconds"].get(method, 0.0) + value
+            entry["frames_by_method"][method] = entry["frames_by_method"].get(method, 0) + result.frames_by_method[method]
+    stats["rejected_chunks"] = len(rejects)
+    write_json(dataset_path(cfg, "retarget_stats") / f"robot={name}" / "stats.json", stats)
+    log.info("retarget %s: %d chunks, %d rejected", name, sum(r.chunks for r in results), len(rejects))
+    for row in rejects:
+        log.warning("could not retarget %s: %s: %s", row["source_file"], row["error_type"], row["problem"])
+    if overrides:  # a sweep job: summarise right here
+        from stages.retarget_summary import summarise
+
+        write_json(dataset_path(cfg, "retarget_quality"), summarise(cfg, [name]))
+
+
+if __name__ == "__main__":
+    main()

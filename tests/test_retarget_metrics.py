@@ -1,0 +1,91 @@
+"""The paper's metrics on hand-made robot motions with answers computed by hand."""
+
+import numpy as np
+import pytest
+
+from pipeline.config import build, compose
+from pipeline.retarget.metrics import aggregate, clip_quality
+from pipeline.retarget.targets import Targets
+from pipeline.robots.config import RobotConfig
+from pipeline.robots.model import load_robot
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot(build(RobotConfig, compose([]).robots.g1))
+
+
+def _case(robot, frames=10):
+    """Robot points that match their targets exactly, feet on the ground, all in contact."""
+    rng = np.random.default_rng(0)
+    points = rng.normal(size=(frames, len(robot.point_names), 3))
+    points[:, robot.foot_points] = points[0, robot.foot_points] * [1.0, 1.0, 0.0]  # planted
+    keypoints = points[:, robot.keypoint_points].copy()
+    bones = points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]]
+    targets = Targets(30.0, np.zeros((frames, 22, 3)), np.zeros((frames, 4, 22, 3)),
+                      np.ones((frames, 4), bool), keypoints, bones, np.tile(np.eye(3), (frames, 1, 1)))
+    joints = np.zeros((frames, robot.num_joints))
+    return points, targets, joints, np.zeros((frames, 3))
+
+
+def test_perfect_motion_scores_100_everywhere(robot):
+    points, targets, joints, root = _case(robot)
+    q = clip_quality(robot, targets, points, joints, root)
+    assert (q.motion_fidelity, q.joint_feasibility, q.non_floating, q.non_penetration, q.non_skating) == \
+        (100.0, 100.0, 100.0, 100.0, 100.0)
+    assert q.mpjpe_cm == 0.0 and q.contact_pairs == 40 and q.skating_pairs == 36
+
+
+def test_fidelity_needs_position_and_orientation(robot):
+    points, targets, joints, root = _case(robot)
+    points[2:5] += np.array([0.12, 0.0, 0.0])  # frames 2-4: every point 12 cm off, no rotation
+    bent = points.copy()
+    q = clip_quality(robot, targets, points, joints, root)
+    assert q.motion_fidelity == 70.0 and np.isclose(q.mpjpe_cm, 0.3 * 12.0)
+    assert np.isclose(q.mpjpe_root_relative_cm, 0.0)  # a pure translation
+    a, b = robot.bone_points[0]
+    bent[7, b] = bent[7, a] + np.linalg.norm(bent[7, b] - bent[7, a]) * np.array([0, 0, 1.0])
+    q = clip_quality(robot, targets, bent, joints, root)
+    assert q.motion_fidelity <= 70.0  # frame 7 may now fail on orientation alone
+
+
+def test_feasibility_counts_positions_and_speeds(robot):
+    points, targets, joints, root = _case(robot)
+    joints[3, 0] = robot.upper[0] + 0.01  # beyond 98% of the range on frame 3
+    joints[6:, 1] = np.arange(4) * (robot.velocity_limit[1] / 30.0) * 1.5  # too fast from frame 6 on
+    q = clip_quality(robot, targets, points, joints, root)
+    # frame 3 (position), frames 2 and 3 (speed into / out of the bad frame 3), 6..9 (speed)
+    bad = {2, 3, 6, 7, 8, 9}
+    assert np.isclose(q.joint_feasibility, 100.0 * (10 - len(bad)) / 10)
+
+
+def test_contact_metrics_use_the_human_labels(robot):
+    points, targets, joints, root = _case(robot)
+    feet = robot.foot_points
+    points[0, feet[0], 2] = 0.02    # 2 cm above: floating
+    points[1, feet[1], 2] = -0.02   # 2 cm below: penetrating
+    points[2, feet[2], 2] = 0.008   # within tolerance: fine
+    points[5:, feet[3], 0] += np.arange(5) * 0.01  # region 3 slides at 0.3 m/s from frame 5
+    contacts = targets.contacts.copy()
+    contacts[8:, :] = False  # frames 8-9 are in the air: nothing counts there
+    targets = Targets(targets.fps, targets.joints, targets.foot_points, contacts, targets.keypoints,
+                      targets.bones, targets.root_rot)
+    q = clip_quality(robot, targets, points, joints, root)
+    assert q.contact_pairs == 32
+    assert np.isclose(q.non_floating, 100 * 31 / 32) and np.isclose(q.non_penetration, 100 * 31 / 32)
+    # pairs (t, t+1) both in contact: t = 0..6, 4 regions = 28; region 3 slides on t = 5, 6
+    assert q.skating_pairs == 28 and np.isclose(q.non_skating, 100 * 26 / 28)
+
+
+def test_aggregation_weights_frames_and_pairs():
+    rows = [{"frames": 10, "contact_pairs": 0, "skating_pairs": 0, "motion_fidelity": 100.0,
+             "joint_feasibility": 100.0, "non_floating": float("nan"), "non_penetration": float("nan"),
+             "non_skating": float("nan"), "mpjpe_cm": 1.0, "mpjpe_root_relative_cm": 1.0,
+             "orientation_error_deg": 1.0, "joint_jerk": 0.0},
+            {"frames": 30, "contact_pairs": 40, "skating_pairs": 20, "motion_fidelity": 50.0,
+             "joint_feasibility": 100.0, "non_floating": 90.0, "non_penetration": 100.0,
+             "non_skating": 80.0, "mpjpe_cm": 3.0, "mpjpe_root_relative_cm": 2.0,
+             "orientation_error_deg": 2.0, "joint_jerk": 0.0}]
+    a = aggregate(rows)
+    assert a["motion_fidelity"] == 62.5 and a["non_floating"] == 90.0 and a["mpjpe_cm"] == 2.5
+    assert a["clips"] == 2 and a["frames"] == 40

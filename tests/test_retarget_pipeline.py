@@ -1,0 +1,116 @@
+"""Retargeting end to end: the ablation ordering, the shard task, the outputs and the exporter."""
+
+import numpy as np
+import pandas as pd
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.config import build, compose
+from pipeline.curation.curate import CurationConfig, curate_clip
+from pipeline.foot_geometry import SoleModel
+from pipeline.io import schema
+from pipeline.io.parquet import read_table, write_table
+from pipeline.io.tables import chunks_to_table
+from pipeline.retarget.export import export_phuma
+from pipeline.retarget.metrics import aggregate
+from pipeline.retarget.run import RetargetConfig, Retargeter
+from pipeline.robots.config import RobotConfig
+from pipeline.robots.model import load_robot
+from pipeline.rotations import quat_to_matrix, xyzw_to_wxyz
+from pipeline.synthetic import SyntheticConfig, clip_specs, generate
+from pipeline.tasks import RetargetTask, retarget_shard
+
+METHODS = ("ik", "sink", "sink_feasibility", "sink_feasibility_ground", "physink")
+
+
+@pytest.fixture(scope="module")
+def setup():
+    cfg = compose([])
+    return cfg, build(RetargetConfig, OmegaConf.to_container(cfg.retarget))
+
+
+@pytest.fixture(scope="module")
+def chunks():
+    """Kept chunks of a clean walk, a clean run and turning in place with injected foot skating."""
+    cfg = SyntheticConfig(clips_per_kind=4)
+    wanted = {"walk_000_clean", "run_000_clean", "turn_001_skate"}
+    out = []
+    for spec in clip_specs(cfg):
+        if spec.clip_id in wanted:
+            curated = curate_clip(generate(spec, cfg, SoleModel()), CurationConfig())
+            out += [(c, curated.ground_offset) for c in curated.chunks if c.kept]
+    assert {c.motion.clip_id for c, _ in out} == wanted
+    return out
+
+
+@pytest.mark.parametrize("robot_name", ["g1", "h1_2"])
+def test_each_term_improves_what_it_targets(setup, chunks, robot_name):
+    """The paper's Table 2 ordering on synthetic clips with known contacts."""
+    cfg, config = setup
+    rt = Retargeter(load_robot(build(RobotConfig, cfg.robots[robot_name])), config)
+    results = {}
+    for method in METHODS:
+        rows = [rt.run(method, c.motion.joints.astype(np.float64), c.motion.foot_points.astype(np.float64),
+                       c.labels, c.motion.fps).quality.as_dict() for c, _ in chunks]
+        results[method] = aggregate(rows)
+    ik, sink, feas, ground, phys = (results[m] for m in METHODS)
+    assert sink["mpjpe_cm"] < ik["mpjpe_cm"] and sink["motion_fidelity"] >= ik["motion_fidelity"]
+    assert sink["joint_feasibility"] < 100.0 <= feas["joint_feasibility"] + 1.0
+    assert ground["non_floating"] > feas["non_floating"] and ground["non_floating"] >= 99.0
+    assert phys["non_skating"] > ground["non_skating"] and phys["non_skating"] >= 95.0
+    assert phys["non_penetration"] >= 99.0 and phys["motion_fidelity"] >= 95.0
+
+
+def test_shard_task_writes_motion_and_metrics(setup, chunks, tmp_path):
+    cfg, config = setup
+    curated = tmp_path / "curated" / "part-00000.parquet"
+    write_table(chunks_to_table(chunks[:3]), curated, schema.CURATED_CHUNK)
+    robot = build(RobotConfig, cfg.robots.g1)
+    task = RetargetTask(shard=0, chunks_path=str(curated), motion_path=str(tmp_path / "m" / "part-00000.parquet"),
+                        metrics_path=str(tmp_path / "q" / "part-00000.parquet"), robot=robot,
+                        config=config, evaluate_chunks=1)
+    result = retarget_shard(task)
+    assert result.chunks == 3 and not result.rejects
+    motion = read_table(task.motion_path, schema.ROBOT_MOTION).to_pandas()
+    metrics = read_table(task.metrics_path, schema.RETARGET_METRICS).to_pandas()
+    assert list(motion.chunk_id) == [c.chunk_id for c, _ in chunks[:3]]
+    assert set(metrics.method) == set(METHODS) and (metrics.method == "physink").sum() == 3
+    row = motion.iloc[0]
+    joints = np.stack(row.joint_pos)
+    model = load_robot(robot)
+    assert joints.shape == (row.num_frames, 23) and list(row.joint_names) == list(model.joint_names)
+    assert np.all(joints >= model.lower - 1e-6) and np.all(joints <= model.upper + 1e-6)  # float32
+    quat = np.stack(row.root_quat)
+    assert np.allclose(np.linalg.norm(quat, axis=1), 1.0, atol=1e-5)
+
+    motion["robot"], motion["source"] = "g1", "synthetic"
+    files = export_phuma(motion, tmp_path / "phuma")
+    record = np.load(files[0], allow_pickle=True).item()
+    assert set(record) == {"root_trans", "root_ori", "dof_pos", "fps"} and record["fps"] == 30.0
+    assert np.allclose(quat_to_matrix(xyzw_to_wxyz(record["root_ori"])), quat_to_matrix(quat), atol=1e-5)
+    assert np.allclose(record["dof_pos"], joints)
+
+
+@pytest.mark.slow
+def test_smpl_chunks_are_reposed_with_the_fitted_body(motions_dir, setup, tmp_path):
+    """The kick (PHUMA SMPL-X layout) through Anny fitted to the G1, then PhySINK."""
+    from pipeline.body_models import get_body_model
+    from pipeline.readers.options import ReadOptions
+    from pipeline.readers.smpl_params import read_smpl_params_motion
+    from pipeline.retarget.body_fit import fit_anny
+    from pipeline.retarget.shape import robot_proportions
+
+    cfg, config = setup
+    robot = build(RobotConfig, cfg.robots.g1)
+    fit = fit_anny(robot_proportions(load_robot(robot)))
+    assert fit["rms_length_error_m"] < 0.03
+    kick = read_smpl_params_motion(motions_dir / "phuma_smplx" / "kick.npy", "kick", ReadOptions())
+    curated = curate_clip(kick, CurationConfig(), get_body_model("anny").pose)
+    path = tmp_path / "c" / "part-00000.parquet"
+    write_table(chunks_to_table([(c, curated.ground_offset) for c in curated.chunks]), path, schema.CURATED_CHUNK)
+    task = RetargetTask(0, str(path), str(tmp_path / "m.parquet"), str(tmp_path / "q.parquet"), robot,
+                        config, body_fit=fit, evaluate_chunks=0)
+    result = retarget_shard(task)
+    assert result.chunks == 2 and not result.rejects
+    metrics = pd.read_parquet(tmp_path / "q.parquet")
+    assert (metrics.joint_feasibility == 100.0).all() and (metrics.non_penetration >= 99.0).all()

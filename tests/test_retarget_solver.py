@@ -1,0 +1,153 @@
+"""PhySINK's objective and solver: derivatives, the banded system, and each term doing its job."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from omegaconf import OmegaConf
+
+from pipeline.config import build, compose
+from pipeline.retarget.banded import BlockBanded
+from pipeline.retarget.physink import Problem, RobotTrajectory, SolverSettings, Weights, solve
+from pipeline.retarget.run import RetargetConfig, Retargeter
+from pipeline.retarget.targets import Targets
+from pipeline.robots.config import RobotConfig
+from pipeline.robots.model import load_robot
+from pipeline.rotations import rotvec_to_matrix
+
+
+@pytest.fixture(scope="module")
+def g1():
+    cfg = compose([])
+    robot = load_robot(build(RobotConfig, cfg.robots.g1))
+    return Retargeter(robot, build(RetargetConfig, OmegaConf.to_container(cfg.retarget)))
+
+
+@pytest.fixture(scope="module")
+def standing(g1):
+    """Targets of the robot's own default pose, held for 40 frames, feet planted."""
+    robot, kin = g1.robot, g1.kin
+    frames = 40
+    joints = np.tile(robot.pose_vector(robot.config.default_pose), (frames, 1))
+    pos = np.tile([0.0, 0.0, robot.config.default_root_height], (frames, 1))
+    rot = np.tile(np.eye(3), (frames, 1, 1))
+    points = kin.points(robot.configuration(pos, rot, joints))
+    lift = points[:, robot.foot_points, 2].min()
+    points[..., 2] -= lift  # soles on the ground
+    pos[:, 2] -= lift
+    bones = points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]]
+    targets = Targets(fps=30.0, joints=np.zeros((frames, 22, 3)), foot_points=np.zeros((frames, 4, 22, 3)),
+                      contacts=np.ones((frames, 4), bool), keypoints=points[:, robot.keypoint_points],
+                      bones=bones, root_rot=rot)
+    return targets, RobotTrajectory(pos, rot, joints)
+
+
+def _perturbed(x: RobotTrajectory, rng, scale=0.05) -> RobotTrajectory:
+    frames = len(x.joints)
+    return RobotTrajectory(x.root_pos + rng.normal(0, scale, (frames, 3)),
+                           x.root_rot @ rotvec_to_matrix(rng.normal(0, scale, (frames, 3))),
+                           x.joints + rng.normal(0, scale, x.joints.shape))
+
+
+TERMS = {
+    "keypoint": Weights(keypoint=1, bone_vector=0, bone_direction=0, smooth_root=0, smooth_rotation=0, smooth_joint=0),
+    "bone_vector": Weights(keypoint=0, bone_vector=1, bone_direction=0, smooth_root=0, smooth_rotation=0, smooth_joint=0),
+    "bone_direction": Weights(keypoint=0, bone_vector=0, bone_direction=1, smooth_root=0, smooth_rotation=0, smooth_joint=0),
+    "smooth_root_and_joints": Weights(keypoint=0, bone_vector=0, bone_direction=0, smooth_root=1, smooth_rotation=0, smooth_joint=1),
+    "ground": Weights(keypoint=0, bone_vector=0, bone_direction=0, smooth_root=0, smooth_rotation=0, smooth_joint=0, ground=1),
+    "penetration": Weights(keypoint=0, bone_vector=0, bone_direction=0, smooth_root=0, smooth_rotation=0, smooth_joint=0, penetration=1),
+    "skate": Weights(keypoint=0, bone_vector=0, bone_direction=0, smooth_root=0, smooth_rotation=0, smooth_joint=0, skate=1),
+    "feasibility_velocity": Weights(keypoint=0, bone_vector=0, bone_direction=0, smooth_root=0, smooth_rotation=0, smooth_joint=0, feasibility_velocity=1),
+}
+
+
+@pytest.mark.parametrize("term", sorted(TERMS))
+def test_gradient_matches_finite_differences(g1, standing, term):
+    """The Gauss-Newton gradient J^T r of each term against central differences of its cost."""
+    targets, x0 = standing
+    rng = np.random.default_rng(3)
+    x = _perturbed(x0, rng, 0.05)
+    if term == "feasibility_velocity":  # make joints move faster than allowed
+        x.joints[1::2] += 0.5
+    if term == "penetration":
+        x.root_pos[:, 2] -= 0.03
+    problem = Problem(g1.robot, g1.kin, targets, TERMS[term], SolverSettings())
+    _, _, grad, irls = problem.linearize(x)
+    rng_dir = np.random.default_rng(4)
+    for _ in range(3):
+        direction = rng_dir.normal(size=grad.shape)
+        eps = 1e-6
+        plus = problem.cost(problem.apply(x, eps * direction), irls)
+        minus = problem.cost(problem.apply(x, -eps * direction), irls)
+        numeric = (plus - minus) / (2 * eps)
+        analytic = 2.0 * grad @ direction
+        assert abs(numeric - analytic) <= 1e-4 * max(1.0, abs(numeric)), (term, numeric, analytic)
+
+
+def test_banded_solve_equals_dense():
+    rng = np.random.default_rng(0)
+    system = BlockBanded(frames=7, m=4, bandwidth=2)
+    jac = rng.normal(size=(30, 28))
+    jac[np.abs(np.subtract.outer(np.arange(30) // 5, np.arange(28) // 4)) > 1] = 0.0
+    dense = jac.T @ jac
+    for d in range(3):
+        for t in range(7 - d):
+            system.blocks[d, t] = dense[t * 4:(t + 1) * 4, (t + d) * 4:(t + d + 1) * 4]
+    assert np.allclose(system.dense(), dense)
+    rhs, damping = rng.normal(size=28), np.full(28, 0.1)
+    assert np.allclose(system.solve(rhs, damping), np.linalg.solve(dense + np.diag(damping), rhs))
+
+
+def _solve(g1, targets, weights, start):
+    problem = Problem(g1.robot, g1.kin, targets, weights, dataclasses.replace(SolverSettings(), max_iterations=15))
+    x, _ = solve(problem, start)
+    points = g1.kin.points(g1.robot.configuration(x.root_pos, x.root_rot, x.joints))
+    return x, points[:, g1.robot.foot_points]
+
+
+def test_skating_term_removes_a_planted_foot_slide(g1, standing):
+    targets, x0 = standing
+    slide = np.linspace(0.0, 0.2, targets.num_frames)[:, None]  # the human drifts 20 cm while planted
+    moved = dataclasses.replace(targets, keypoints=targets.keypoints + np.array([1.0, 0, 0]) * slide[:, :, None])
+    _, loose = _solve(g1, moved, g1.config.weights("sink_feasibility_ground"), x0)
+    _, held = _solve(g1, moved, g1.config.weights("physink"), x0)
+    speed = lambda feet: np.linalg.norm(np.diff(feet[..., :2], axis=0), axis=-1) * 30.0  # noqa: E731
+    assert np.median(speed(loose)) > 0.1  # without the term the feet follow the slide
+    assert np.mean(speed(held) < 0.1) > 0.95
+
+
+def test_penetration_term_lifts_a_sunk_foot(g1, standing):
+    targets, x0 = standing
+    sunk = dataclasses.replace(targets, keypoints=targets.keypoints - np.array([0, 0, 0.05]),
+                               contacts=np.zeros_like(targets.contacts))  # no contact labels at all
+    fidelity = g1.config.weights("sink")
+    _, feet = _solve(g1, sunk, fidelity, x0)
+    assert feet[..., 2].min() < -0.03  # fidelity alone follows the human into the floor
+    _, feet = _solve(g1, sunk, dataclasses.replace(fidelity, penetration=100.0), x0)
+    assert feet[..., 2].min() > -0.01
+
+
+def test_grounding_pulls_floating_contacts_down(g1, standing):
+    targets, x0 = standing
+    floating = dataclasses.replace(targets, keypoints=targets.keypoints + np.array([0, 0, 0.04]))
+    _, feet = _solve(g1, floating, g1.config.weights("sink"), x0)
+    assert feet[..., 2].min() > 0.03
+    _, feet = _solve(g1, floating, g1.config.weights("sink_feasibility_ground"), x0)
+    assert np.abs(feet[..., 2]).max() < 0.01
+
+
+def test_joint_limits_hold_exactly(g1, standing):
+    """Targets of a pose beyond the knee and waist limits: without limits the solution follows
+    them out of range; with them every frame stays inside the 98% box."""
+    targets, x0 = standing
+    robot, kin = g1.robot, g1.kin
+    beyond = x0.joints.copy()
+    beyond[:, robot.joint_names.index("left_knee_joint")] = -0.6
+    beyond[:, robot.joint_names.index("waist_pitch_joint")] = 0.9
+    points = kin.points(robot.configuration(x0.root_pos, x0.root_rot, beyond))
+    bones = points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]]
+    demanding = dataclasses.replace(targets, keypoints=points[:, robot.keypoint_points], bones=bones)
+    free, _ = _solve(g1, demanding, g1.config.weights("sink"), x0)
+    assert not np.all(free.joints >= robot.lower)
+    held, _ = _solve(g1, demanding, g1.config.weights("physink"), x0)
+    assert np.all(held.joints >= robot.lower) and np.all(held.joints <= robot.upper)

@@ -1,0 +1,70 @@
+import mujoco
+import numpy as np
+import pytest
+
+from pipeline.config import build, compose
+from pipeline.robots.config import RobotConfig
+from pipeline.robots.kinematics import Kinematics
+from pipeline.robots.model import load_robot, mujoco_qpos
+from pipeline.rotations import quat_normalize
+
+
+@pytest.fixture(scope="module", params=["g1", "h1_2"])
+def robot(request):
+    cfg = compose([])
+    return load_robot(build(RobotConfig, cfg.robots[request.param]))
+
+
+def random_configurations(robot, count, rng):
+    joints = rng.uniform(robot.lower, robot.upper, (count, robot.num_joints))
+    quat = quat_normalize(rng.normal(size=(count, 4)))  # wxyz
+    return np.concatenate([rng.normal(size=(count, 3)), quat[:, [1, 2, 3, 0]], joints], axis=1)
+
+
+def test_every_mjcf_hinge_is_a_degree_of_freedom(robot):
+    mj = mujoco.MjModel.from_xml_path(str(robot.path))
+    hinges = [mj.joint(i).name for i in range(mj.njnt) if mj.jnt_type[i] == mujoco.mjtJoint.mjJNT_HINGE]
+    assert list(robot.joint_names) == hinges
+    assert robot.num_joints == {"g1": 23, "h1_2": 27}[robot.name]
+    if robot.name == "g1":
+        assert "waist_pitch_joint" in robot.joint_names  # the reference freezes it; we do not
+    assert np.all(robot.lower < 0) and np.all(robot.upper > 0)
+    ranges = mj.jnt_range[[mj.joint(n).id for n in robot.joint_names]]
+    assert np.allclose(robot.lower, 0.98 * ranges[:, 0]) and np.allclose(robot.upper, 0.98 * ranges[:, 1])
+
+
+def test_pinocchio_kinematics_match_mujoco(robot):
+    mj = mujoco.MjModel.from_xml_path(str(robot.path))
+    data = mujoco.MjData(mj)
+    rng = np.random.default_rng(0)
+    q = random_configurations(robot, 25, rng)
+    kin = Kinematics(robot)
+    points = kin.points(q)
+    worst = 0.0
+    for t in range(len(q)):
+        data.qpos[:] = mujoco_qpos(q[t])
+        mujoco.mj_kinematics(mj, data)
+        for i, name in enumerate(robot.point_names):
+            link = robot.config.points[name]
+            body = mj.body(link.link).id
+            expected = data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.asarray(link.offset)
+            worst = max(worst, np.abs(points[t, i] - expected).max())
+    assert worst <= 1e-9
+
+
+def test_point_jacobians_match_finite_differences(robot):
+    import pinocchio as pin
+
+    rng = np.random.default_rng(1)
+    q = random_configurations(robot, 3, rng)
+    kin = Kinematics(robot)
+    pos, jac = kin.points_and_jacobians(q)
+    eps = 1e-7
+    for t in range(len(q)):
+        numeric = np.empty_like(jac[t])
+        for k in range(robot.model.nv):
+            dv = np.zeros(robot.model.nv)
+            dv[k] = eps
+            plus = kin.points(pin.integrate(robot.model, q[t], dv)[None])[0]
+            numeric[:, :, k] = (plus - pos[t]) / eps
+        assert np.abs(numeric - jac[t]).max() < 1e-5
