@@ -151,3 +151,16 @@ def test_joint_limits_hold_exactly(g1, standing):
     assert not np.all(free.joints >= robot.lower)
     held, _ = _solve(g1, demanding, g1.config.weights("physink"), x0)
     assert np.all(held.joints >= robot.lower) and np.all(held.joints <= robot.upper)
+
+
+def test_speed_projection_is_exact_and_stays_in_the_box():
+    from pipeline.retarget.physink import limit_speeds
+
+    rng = np.random.default_rng(0)
+    q = np.clip(np.cumsum(rng.normal(0, 0.2, (200, 5)), axis=0), -1.0, 1.0)
+    limit = np.full(5, 0.05)
+    out = limit_speeds(q, limit)
+    assert np.all(np.abs(np.diff(out, axis=0)) <= limit + 1e-12)
+    assert out.min() >= -1.0 and out.max() <= 1.0
+    calm = np.linspace(0, 0.5, 50)[:, None] * np.ones(5)
+    assert np.array_equal(limit_speeds(calm, limit), calm)  # feasible input is untouched

@@ -30,7 +30,8 @@ that Gauss-Newton steps see them coming instead of jumping into them and being r
 
 Joint positions: with ``limits`` on, the iterate never leaves the box ``limit_factor`` x the MJCF
 range: steps are projected onto it and variables held at a bound by the gradient are fixed for
-the step (active set), so every output satisfies the limits exactly.
+the step (active set), so every output satisfies the limits exactly. Joint speeds: the hinge
+does nearly all the work; a final projection (:func:`limit_speeds`) makes them exact too.
 
 Departure from the paper: the smoothness term penalises second differences (accelerations) in
 least squares, where the paper writes an L1 norm of third differences; a three-frame stencil
@@ -300,6 +301,34 @@ class Problem:
         return mask.reshape(-1)
 
 
+def limit_speeds(joints: np.ndarray, limit: np.ndarray, sweeps: int = 200) -> np.ndarray:
+    """Joint trajectories (T, n) with every frame-to-frame change within ``limit`` (n,) (rad
+    per frame): alternating projections onto the pair constraints (each violating pair of
+    neighbours moves towards each other by half the excess, even pairs then odd pairs), then, if
+    anything is still violated, a forward rate-limiting pass, which is feasible by construction.
+    Values only move between values already present, so a trajectory inside a box stays inside."""
+    q = joints.copy()
+    for _ in range(sweeps):
+        changed = False
+        for first in (0, 1):
+            a, b = q[first:-1:2], q[first + 1::2]
+            count = min(len(a), len(b))
+            a, b = a[:count], b[:count]
+            d = b - a
+            excess = np.abs(d) - limit
+            bad = excess > 0
+            if bad.any():
+                shift = np.where(bad, 0.5 * np.sign(d) * excess, 0.0)
+                q[first:first + 2 * count:2] += shift
+                q[first + 1:first + 1 + 2 * count:2] -= shift
+                changed = True
+        if not changed:
+            return q
+    for t in range(1, len(q)):
+        q[t] = np.clip(q[t], q[t - 1] - limit, q[t - 1] + limit)
+    return q
+
+
 def solve(problem: Problem, start: RobotTrajectory) -> tuple[RobotTrajectory, SolveInfo]:
     """Levenberg-Marquardt from ``start``: a few frame-wise iterations (block-diagonal, the
     temporal terms off) as warm start, then the full banded problem until the relative cost
@@ -341,6 +370,9 @@ def solve(problem: Problem, start: RobotTrajectory) -> tuple[RobotTrajectory, So
             lam = max(lam / 3.0, 1e-7)
             if (cost - new_cost) < problem.s.tolerance * cost:
                 break
+    if problem.w.limits and problem.w.feasibility_velocity:
+        # the speed hinge is a penalty: finish with an exact projection (rarely moves anything)
+        x.joints = limit_speeds(x.joints, problem.vel_limit * (1.0 - 1e-9))
     info.cost = problem.cost(x, problem.irls_weights(problem.kin.points(problem._configuration(x))))
     info.seconds = time.perf_counter() - clock
     return x, info
