@@ -6,7 +6,9 @@ BIN := $(VENV)/bin
 
 .PHONY: demo setup test bench params
 
+# params.yaml is recomposed first so that a $$PHUMA_SHARED elsewhere than ../shared is picked up.
 demo: setup
+	$(BIN)/python -m stages.compose
 	$(BIN)/dvc repro
 
 setup: $(VENV)/.installed

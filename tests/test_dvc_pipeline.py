@@ -36,7 +36,15 @@ def repo(tmp_path_factory) -> Path:
     for args in (["init", "-q"], ["add", "-A"], ["-c", "user.name=t", "-c", "user.email=t@t",
                                                   "commit", "-qm", "copy"]):
         run(["git", *args], dest)
+    reset(dest)
     return dest
+
+
+def reset(repo: Path) -> None:
+    """Committed conf/ and params.yaml, recomposed for this machine's $PHUMA_SHARED (the copy
+    does not sit beside ../shared)."""
+    run(["git", "checkout", "-q", "--", "conf", "params.yaml"], repo)
+    run([sys.executable, "-m", "stages.compose"], repo)
 
 
 RETARGET = {"retarget@g1", "retarget@h1_2", "retarget_summary"}
@@ -75,7 +83,7 @@ def test_repro_noop_and_incremental_rerun(repo):
 
 
 def test_dvc_exp_run_with_a_hydra_override(repo):
-    run(["git", "checkout", "-q", "--", "conf", "params.yaml"], repo)
+    reset(repo)
     run(["dvc", "repro"], repo)
     out = run(["dvc", "exp", "run", "-S", "curation.thresholds.foot_contact_min=0.9"], repo)
     assert "curate@synthetic" in out and "ingest@synthetic" not in _ran(out)
@@ -87,7 +95,7 @@ def test_dvc_exp_run_with_a_hydra_override(repo):
 
 def test_one_line_switch_to_the_real_samples(repo):
     """`dvc exp run -S dataset=shared` runs the same stages over every sample in ../shared."""
-    run(["git", "checkout", "-q", "--", "conf", "params.yaml"], repo)
+    reset(repo)
     out = run(["dvc", "exp", "run", "-S", "dataset=shared"], repo)
     sources = {"cmu_bvh", "cmu_asfamc", "phuma_smplx", "humanml3d", "holosoma_climb"}
     assert {f"ingest@{s}" for s in sources} <= _ran(out)
