@@ -145,3 +145,40 @@ datasets:
     path: ${...roots.metrics}/retarget_quality.json
     format: json
     license: inherits the source's
+
+  # ---------------------------------------------------------------- policy learning (outputs)
+  motion_library:
+    description: Reference motions of each trained robot at the control rate (MuJoCo kinematics).
+    path: ${...roots.data}/motion_library
+    format: npz
+  motion_clips:
+    description: Clips of each motion library with their split and motion category.
+    path: ${...roots.data}/motion_clips
+    format: parquet
+    schema: motion_clips
+    schema_version: 1
+  policies:
+    description: Trained checkpoints (rsl-rl state dicts) of the teacher and the student.
+    path: ${...roots.data}/policies
+    format: torch
+  training_curves:
+    path: ${...roots.data}/training_curves
+    format: parquet
+    schema: training_curve
+    schema_version: 1
+  training_stats:
+    description: Per policy, the learning probe before and after training, steps and seconds.
+    path: ${...roots.data}/training_stats
+    format: json
+  tracking_clips:
+    description: Per-clip tracking results of every policy on every test set.
+    path: ${...roots.data}/tracking
+    format: parquet
+    schema: tracking
+    schema_version: 1
+  tracking_stats:
+    path: ${...roots.data}/tracking_stats
+    format: json
+  tracking_metrics:
+    path: ${...roots.metrics}/tracking.json
+    format: json

@@ -137,3 +137,93 @@ stages:
       - robots
     metrics:
       - ${catalog.datasets.retarget_quality.path}
+
+  motion_library:
+    foreach: ${train.robots}
+    do:
+      cmd: python -m stages.motion_library ${hydra} robot_name=${item}
+      deps:
+        - ${catalog.datasets.retargeted.path}/robot=${item}
+        - stages/motion_library.py
+        - pipeline/learning/motion_library.py
+        - pipeline/learning/split.py
+        - pipeline/io
+        - pipeline/rotations.py
+        - pipeline/signal.py
+        - stages/_common.py
+      params:
+        - train.library
+        - train.robots
+        - robots.${item}
+        - sources
+      outs:
+        - ${catalog.datasets.motion_library.path}/robot=${item}
+        - ${catalog.datasets.motion_clips.path}/robot=${item}
+
+  train_teacher:
+    foreach: ${train.robots}
+    do:
+      cmd: python -m stages.train_policy ${hydra} robot_name=${item} policy=teacher
+      deps:
+        - ${catalog.datasets.motion_library.path}/robot=${item}
+        - stages/train_policy.py
+        - pipeline/learning
+        - pipeline/simulation
+        - pipeline/robots/config.py
+        - pipeline/io
+        - stages/_common.py
+      params: &learning_params
+        - train
+        - robots.${item}
+      outs:
+        - ${catalog.datasets.policies.path}/robot=${item}/teacher.pt
+        - ${catalog.datasets.training_curves.path}/robot=${item}/teacher.parquet
+        - ${catalog.datasets.training_stats.path}/robot=${item}/teacher.json
+
+  distill_student:
+    foreach: ${train.robots}
+    do:
+      cmd: python -m stages.train_policy ${hydra} robot_name=${item} policy=student
+      deps:
+        - ${catalog.datasets.motion_library.path}/robot=${item}
+        - ${catalog.datasets.policies.path}/robot=${item}/teacher.pt
+        - stages/train_policy.py
+        - pipeline/learning
+        - pipeline/simulation
+        - pipeline/robots/config.py
+        - pipeline/io
+        - stages/_common.py
+      params: *learning_params
+      outs:
+        - ${catalog.datasets.policies.path}/robot=${item}/student.pt
+        - ${catalog.datasets.training_curves.path}/robot=${item}/student.parquet
+        - ${catalog.datasets.training_stats.path}/robot=${item}/student.json
+
+  evaluate_tracking:
+    foreach: ${train.robots}
+    do:
+      cmd: python -m stages.evaluate_tracking ${hydra} robot_name=${item}
+      deps:
+        - ${catalog.datasets.motion_library.path}/robot=${item}
+        - ${catalog.datasets.policies.path}/robot=${item}/teacher.pt
+        - ${catalog.datasets.policies.path}/robot=${item}/student.pt
+        - stages/evaluate_tracking.py
+        - pipeline/learning
+        - pipeline/simulation
+        - pipeline/robots/config.py
+        - pipeline/io
+        - stages/_common.py
+      params: *learning_params
+      outs:
+        - ${catalog.datasets.tracking_clips.path}/robot=${item}
+        - ${catalog.datasets.tracking_stats.path}/robot=${item}
+
+  tracking_summary:
+    cmd: python -m stages.tracking_summary ${hydra}
+    deps:
+      - ${catalog.datasets.tracking_stats.path}
+      - stages/tracking_summary.py
+    params:
+      - train.robots
+    metrics:
+      - ${catalog.datasets.tracking_metrics.path}

@@ -37,6 +37,7 @@ catalog:
       path: ../shared/motions/phuma_smplx
       format: smplx_params
       license: research use only (motion derived from a research dataset)
+      role: test
       read:
         reader: smpl_params
         fps: 30
@@ -152,6 +153,44 @@ catalog:
       path: metrics/retarget_quality.json
       format: json
       license: inherits the source's
+    motion_library:
+      description: Reference motions of each trained robot at the control rate (MuJoCo
+        kinematics).
+      path: data/motion_library
+      format: npz
+    motion_clips:
+      description: Clips of each motion library with their split and motion category.
+      path: data/motion_clips
+      format: parquet
+      schema: motion_clips
+      schema_version: 1
+    policies:
+      description: Trained checkpoints (rsl-rl state dicts) of the teacher and the
+        student.
+      path: data/policies
+      format: torch
+    training_curves:
+      path: data/training_curves
+      format: parquet
+      schema: training_curve
+      schema_version: 1
+    training_stats:
+      description: Per policy, the learning probe before and after training, steps
+        and seconds.
+      path: data/training_stats
+      format: json
+    tracking_clips:
+      description: Per-clip tracking results of every policy on every test set.
+      path: data/tracking
+      format: parquet
+      schema: tracking
+      schema_version: 1
+    tracking_stats:
+      path: data/tracking_stats
+      format: json
+    tracking_metrics:
+      path: metrics/tracking.json
+      format: json
 sources:
   synthetic:
     generator:
@@ -446,6 +485,20 @@ robots:
       left_toe: left_toe
       right_heel: right_heel
       right_toe: right_toe
+    actuation:
+      natural_frequency_hz: 10.0
+      damping_ratio: 2.0
+      action_scale: 0.25
+      armature:
+        '*_hip_pitch_joint': 0.01017752
+        '*_hip_yaw_joint': 0.01017752
+        waist_yaw_joint: 0.01017752
+        '*_hip_roll_joint': 0.025101925
+        '*_knee_joint': 0.025101925
+        '*_ankle_*_joint': 0.00721945
+        waist_roll_joint: 0.00721945
+        waist_pitch_joint: 0.00721945
+        '*': 0.003609725
   h1_2:
     name: h1_2
     mjcf: ../shared/robots/h1_2/custom.xml
@@ -629,8 +682,160 @@ robots:
       left_toe: left_toe
       right_heel: right_heel
       right_toe: right_toe
+    actuation:
+      natural_frequency_hz: 10.0
+      damping_ratio: 2.0
+      action_scale: 0.25
+      armature:
+        '*_hip_*_joint': 0.0507
+        torso_joint: 0.0507
+        '*_knee_joint': 0.076
+        '*_ankle_*_joint': 0.0101
+        '*_shoulder_pitch_joint': 0.0253
+        '*_shoulder_roll_joint': 0.0253
+        '*_shoulder_yaw_joint': 0.0101
+        '*_elbow_*_joint': 0.0101
+        '*_wrist_*_joint': 0.0051
+train:
+  name: cpu_demo
+  robots:
+  - g1
+  servo_frequency_hz: null
+  train_clips_per_category: 2
+  probe_envs: 32
+  probe_seed: 1
+  library:
+    fps: 50.0
+    test_fraction: 0.1
+    categories:
+      horizontal_speed: 0.4
+      vertical_range: 0.08
+      angular_yaw_deg: 45.0
+      angular_tilt_deg: 20.0
+      foot_lift: 0.25
+  env:
+    num_envs: 64
+    timestep: 0.005
+    decimation: 4
+    future_steps:
+    - 1
+    - 5
+    - 10
+    max_episode_seconds: 4.0
+    backend: cpu
+    device: cpu
+    seed: 0
+    termination:
+      body_error_m: 0.25
+      root_height_m: 0.25
+    rewards:
+      body_position:
+        weight: 0.5
+        k: 100.0
+      root_height:
+        weight: 0.2
+        k: 100.0
+      body_rotation:
+        weight: 0.3
+        k: 10.0
+      body_velocity:
+        weight: 0.1
+        k: 0.5
+      body_angular_velocity:
+        weight: 0.1
+        k: 0.1
+      power:
+        weight: -1.0e-05
+      action_rate:
+        weight: -0.01
+  teacher:
+    iterations: 80
+    seed: 0
+    runner:
+      num_steps_per_env: 24
+      obs_groups:
+        actor:
+        - policy
+        critic:
+        - policy
+      algorithm:
+        class_name: PPO
+        num_learning_epochs: 5
+        num_mini_batches: 4
+        clip_param: 0.2
+        gamma: 0.99
+        lam: 0.95
+        value_loss_coef: 1.0
+        entropy_coef: 0.0
+        learning_rate: 0.001
+        max_grad_norm: 1.0
+        schedule: adaptive
+        desired_kl: 0.01
+      actor:
+        class_name: pipeline.learning.models:ReferenceResidualModel
+        hidden_dims:
+        - 256
+        - 256
+        activation: elu
+        obs_normalization: true
+        distribution_cfg:
+          class_name: GaussianDistribution
+          init_std: 0.3
+      critic:
+        class_name: MLPModel
+        hidden_dims:
+        - 256
+        - 256
+        activation: elu
+        obs_normalization: true
+  student:
+    iterations: 30
+    seed: 0
+    runner:
+      num_steps_per_env: 24
+      obs_groups:
+        student:
+        - student
+        teacher:
+        - policy
+      algorithm:
+        class_name: Distillation
+        num_learning_epochs: 2
+        gradient_length: 12
+        learning_rate: 0.001
+        max_grad_norm: 1.0
+      student:
+        class_name: MLPModel
+        hidden_dims:
+        - 256
+        - 256
+        activation: elu
+        obs_normalization: true
+        distribution_cfg:
+          class_name: GaussianDistribution
+          init_std: 0.1
+      teacher:
+        class_name: pipeline.learning.models:ReferenceResidualModel
+        hidden_dims:
+        - 256
+        - 256
+        activation: elu
+        obs_normalization: true
+        distribution_cfg:
+          class_name: GaussianDistribution
+          init_std: 0.3
+  evaluation:
+    thresholds:
+    - 0.15
+    - 0.5
+    num_envs: 32
+    policies:
+    - pd_replay
+    - teacher
+    - student
 source: null
 robot_name: null
+policy: null
 ingest:
   target_fps: 30.0
   min_fps: 10.0

@@ -9,12 +9,14 @@ defaults:
   - parallel: local           # local (dask LocalCluster) | inprocess
   - robot@robots.g1: g1       # every robot retargeted to (add yours: conf/robot/<name>.yaml)
   - robot@robots.h1_2: h1_2
+  - train: cpu_demo          # policy learning: cpu_demo (minutes on CPU) | gpu (MuJoCo Warp, paper scale)
   - _self_
   - override hydra/job_logging: stdout
 
 # The source / robot a stage invocation works on (set by dvc.yaml: source=<name>, robot_name=<name>).
 source: null
 robot_name: null
+policy: null              # the policy a learning stage trains: teacher | student
 
 ingest:
   target_fps: 30.0          # every clip is resampled to this rate

@@ -63,3 +63,29 @@ def fresh_dir(path: Path) -> Path:
 
 def parallel_config(cfg: DictConfig) -> ParallelConfig:
     return build(ParallelConfig, plain(cfg.parallel))
+
+
+def train_config(cfg: DictConfig):
+    from pipeline.learning.config import TrainConfig
+
+    return build(TrainConfig, plain(cfg.train))
+
+
+def require_train_robot(cfg: DictConfig) -> str:
+    """The robot this learning stage works on: one of ``train.robots``."""
+    name = require_robot(cfg)
+    if name not in cfg.train.robots:
+        raise SystemExit(f"robot {name!r} is not trained by train={cfg.train.name}: {list(cfg.train.robots)}")
+    return name
+
+
+def test_sources(cfg: DictConfig) -> tuple[str, ...]:
+    """Configured sources whose catalog entry has ``role: test`` (tracking test sets, never
+    trained on)."""
+    return tuple(sorted(s for s, src in cfg.sources.items()
+                        if cfg.catalog.datasets[src.catalog].get("role") == "test"))
+
+
+def robot_dir(cfg: DictConfig, dataset: str, robot: str) -> Path:
+    """Partition ``<dataset path>/robot=<robot>`` of a catalog dataset."""
+    return dataset_path(cfg, dataset) / f"robot={robot}"

@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from tests.conftest import ROOT, SHARED
@@ -40,14 +41,24 @@ def repo(tmp_path_factory) -> Path:
     return dest
 
 
+#: Orchestration tests train for 2 iterations; tests/test_learning.py checks cpu_demo's learning.
+FAST = ["train.teacher.iterations=2", "train.student.iterations=2"]
+
+
 def reset(repo: Path) -> None:
     """Committed conf/ and params.yaml, recomposed for this machine's $PHUMA_SHARED (the copy
-    does not sit beside ../shared)."""
+    does not sit beside ../shared) with short training."""
     run(["git", "checkout", "-q", "--", "conf", "params.yaml"], repo)
-    run([sys.executable, "-m", "stages.compose"], repo)
+    run([sys.executable, "-m", "stages.compose", *FAST], repo)
 
 
-RETARGET = {"retarget@g1", "retarget@h1_2", "retarget_summary"}
+def exp_run(repo: Path, *overrides: str) -> str:
+    return run(["dvc", "exp", "run", *[a for o in (*overrides, *FAST) for a in ("-S", o)]], repo)
+
+
+LEARNING = {"motion_library@g1", "train_teacher@g1", "distill_student@g1", "evaluate_tracking@g1",
+            "tracking_summary"}
+RETARGET = {"retarget@g1", "retarget@h1_2", "retarget_summary", *LEARNING}
 
 
 def _ran(log: str) -> set[str]:
@@ -68,6 +79,17 @@ def test_repro_noop_and_incremental_rerun(repo):
         physink = methods["physink"]
         assert physink["clips"] == metrics["kept_chunks"] and physink["joint_feasibility"] >= 99.0
         assert physink["motion_fidelity"] >= 95.0 and physink["non_floating"] >= 99.0
+    tracking = json.loads((repo / "metrics" / "tracking.json").read_text())
+    assert set(tracking) == {"g1"} and set(tracking["g1"]) == {"pd_replay", "teacher", "student"}
+    for policy, sets in tracking["g1"].items():
+        assert set(sets) == {"held_out"} and set(sets["held_out"]) == {"15cm", "50cm"}
+        for rates in sets["held_out"].values():
+            assert set(rates) == {"total", "stationary", "angular", "vertical", "horizontal"}
+            assert 0.0 <= rates["total"] <= 100.0
+    clips = pd.read_parquet(repo / "data" / "tracking" / "robot=g1")
+    assert set(clips.policy) == {"pd_replay", "teacher", "student"} and (clips.split == "held_out").all()
+    for name in ("teacher", "student"):
+        assert (repo / "data" / "policies" / "robot=g1" / f"{name}.pt").stat().st_size > 0
 
     second = run(["dvc", "repro"], repo)
     assert _ran(second) == set() and "Data and pipelines are up to date" in second
@@ -85,7 +107,7 @@ def test_repro_noop_and_incremental_rerun(repo):
 def test_dvc_exp_run_with_a_hydra_override(repo):
     reset(repo)
     run(["dvc", "repro"], repo)
-    out = run(["dvc", "exp", "run", "-S", "curation.thresholds.foot_contact_min=0.9"], repo)
+    out = exp_run(repo, "curation.thresholds.foot_contact_min=0.9")
     assert "curate@synthetic" in out and "ingest@synthetic" not in _ran(out)
     params = (repo / "params.yaml").read_text()
     assert "foot_contact_min: 0.9" in params
@@ -96,7 +118,7 @@ def test_dvc_exp_run_with_a_hydra_override(repo):
 def test_one_line_switch_to_the_real_samples(repo):
     """`dvc exp run -S dataset=shared` runs the same stages over every sample in ../shared."""
     reset(repo)
-    out = run(["dvc", "exp", "run", "-S", "dataset=shared"], repo)
+    out = exp_run(repo, "dataset=shared")
     sources = {"cmu_bvh", "cmu_asfamc", "phuma_smplx", "humanml3d", "holosoma_climb"}
     assert {f"ingest@{s}" for s in sources} <= _ran(out)
     metrics = json.loads((repo / "metrics" / "curation.json").read_text())
@@ -107,3 +129,9 @@ def test_one_line_switch_to_the_real_samples(repo):
         assert stats["input_clips"] == expected_clips[source] and stats["rejected_inputs"] == 0
         assert stats["chunks"] > 0
     assert sum(s["kept_chunks"] for s in metrics.values()) > 0
+    # the video-derived source has the catalog role `test`: a tracking test set, never trained on
+    library = pd.read_parquet(repo / "data" / "motion_clips" / "robot=g1")
+    assert (library.split[library.clip_source == "phuma_smplx"] == "test_source").all()
+    assert (library.split[library.clip_source != "phuma_smplx"] != "test_source").all()
+    tracking = json.loads((repo / "metrics" / "tracking.json").read_text())["g1"]["teacher"]
+    assert set(tracking) == {"held_out"} | ({"phuma_smplx"} if (library.clip_source == "phuma_smplx").any() else set())

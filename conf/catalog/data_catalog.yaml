@@ -1,1 +1,185 @@
-../../data_catalog.yaml
+# Data catalog: the single source of truth for every dataset the pipeline reads or writes.
+#
+# Each entry: path (relative to the repository root), format, schema and schema version for
+# tables, licence, and for sources the reader and its options. Paths may use the roots below and
+# environment variables (OmegaConf interpolation, e.g. ${oc.env:PHUMA_SHARED,../shared}); stages
+# take every path from here. Tables are hive-partitioned: <path>/source=<name>/part-NNNNN.parquet.
+#
+# Hydra composes this file into the config as `catalog` (conf/catalog/data_catalog.yaml is a
+# link to it), so `python -m stages.<stage> catalog.roots.shared=/my/data` works too.
+roots:
+  shared: ${oc.env:PHUMA_SHARED,../shared}
+  data: data
+  metrics: metrics
+
+datasets:
+  # ---------------------------------------------------------------- sources (inputs)
+  synthetic:
+    description: Procedural human motions with ground truth (the embedded default data).
+    path: pipeline/synthetic            # the generator is the data
+    format: procedural
+    license: Apache-2.0 (this project)
+    read: {reader: synthetic}
+  cmu_bvh:
+    description: CMU mocap BVH conversions (3dsMax- and MotionBuilder-friendly joint names).
+    path: ${...roots.shared}/motions/cmu_bvh
+    format: bvh
+    license: CMU Graphics Lab Motion Capture Database terms (research and products; no resale)
+    read: {reader: bvh, skeleton_map: auto}
+  cmu_asfamc:
+    description: CMU mocap in the original Acclaim ASF/AMC format (120 Hz).
+    path: ${...roots.shared}/motions/cmu_asfamc
+    format: asf_amc
+    license: CMU Graphics Lab Motion Capture Database terms (research and products; no resale)
+    read: {reader: asf_amc, skeleton_map: auto, fps: 120}
+  phuma_smplx:
+    description: SMPL-X parameters in the PHUMA layout (N, 69), Y-up, 30 fps.
+    path: ${...roots.shared}/motions/phuma_smplx
+    format: smplx_params
+    license: research use only (motion derived from a research dataset)
+    role: test  # tracking test source, never trained on (video-derived: the paper's unseen-video role)
+    read: {reader: smpl_params, fps: 30}
+  humanml3d:
+    description: HumanML3D SMPL joint positions (T, 22, 3), Y-up, 20 fps.
+    path: ${...roots.shared}/motions/humanml3d
+    format: joint_array
+    license: research use only (AMASS-derived)
+    read: {reader: joint_array, skeleton_map: smpl22, fps: 20}
+  holosoma_climb:
+    description: holosoma climbing mocap (T, 53, 3), Z-up, 120 Hz (inferred).
+    path: ${...roots.shared}/motions/holosoma_climb
+    format: joint_array
+    license: Apache-2.0 (holosoma-retargeting 0.1.0)
+    read: {reader: joint_array, skeleton_map: holosoma_mocap, fps: 120}
+
+  # ---------------------------------------------------------------- robots
+  robot_g1:
+    description: Unitree G1, 23 DoF (wrist joints removed), MJCF with meshes.
+    path: ${...roots.shared}/robots/g1/custom.xml
+    format: mjcf
+    license: Apache-2.0 (PHUMA repository); meshes by Unitree
+  robot_h1_2:
+    description: Unitree H1-2 without hands, 27 DoF, MJCF with meshes.
+    path: ${...roots.shared}/robots/h1_2/custom.xml
+    format: mjcf
+    license: Apache-2.0 (PHUMA repository); meshes by Unitree
+
+  # ---------------------------------------------------------------- pipeline tables (outputs)
+  human_motion:
+    description: Canonical human motion, one row per clip (ingest output).
+    path: ${...roots.data}/human_motion
+    format: parquet
+    schema: human_motion
+    schema_version: 1
+    license: inherits the source's
+  ingest_rejects:
+    description: Input files the ingest stage rejected, with the reason.
+    path: ${...roots.data}/rejects/ingest
+    format: parquet
+    schema: rejects
+    schema_version: 1
+    license: inherits the source's
+  curated_chunks:
+    description: Curated 4 s chunks that passed all filters, one row per chunk.
+    path: ${...roots.data}/curated
+    format: parquet
+    schema: curated_chunk
+    schema_version: 1
+    license: inherits the source's
+  chunk_report:
+    description: Every chunk, kept or rejected, with measured values and pass/fail per criterion.
+    path: ${...roots.data}/chunk_report
+    format: parquet
+    schema: chunk_report
+    schema_version: 1
+    license: inherits the source's
+  curate_rejects:
+    description: Clips the curation stage could not process, with the reason.
+    path: ${...roots.data}/rejects/curate
+    format: parquet
+    schema: rejects
+    schema_version: 1
+    license: inherits the source's
+  curation_stats:
+    description: Per-source curation statistics (inputs of metrics/curation.json).
+    path: ${...roots.data}/curation_stats
+    format: json
+    license: inherits the source's
+  curation_metrics:
+    description: Curation summary per source (clips, hours, chunks, kept, rejections).
+    path: ${...roots.metrics}/curation.json
+    format: json
+    license: inherits the source's
+  body_shape:
+    description: Human body fitted to each robot's proportions (SINK shape adaptation), per robot.
+    path: ${...roots.data}/shape
+    format: json
+    license: inherits the robot's
+  retargeted:
+    description: PhySINK robot motion, one row per chunk (hive partitions robot=/source=).
+    path: ${...roots.data}/retargeted
+    format: parquet
+    schema: robot_motion
+    schema_version: 1
+    license: inherits the source's and the robot's
+  retarget_clip_metrics:
+    description: Per-chunk retargeting quality of every method (hive partitions robot=/source=).
+    path: ${...roots.data}/retarget_metrics
+    format: parquet
+    schema: retarget_metrics
+    schema_version: 1
+    license: inherits the source's
+  retarget_rejects:
+    description: Chunks the retargeting stage could not process, with the reason.
+    path: ${...roots.data}/rejects/retarget
+    format: parquet
+    schema: rejects
+    schema_version: 1
+    license: inherits the source's
+  retarget_stats:
+    description: Per robot and source aggregates (inputs of metrics/retarget_quality.json).
+    path: ${...roots.data}/retarget_stats
+    format: json
+    license: inherits the source's
+  retarget_quality:
+    description: Retargeting quality per robot and method (the paper's Table 2 metrics).
+    path: ${...roots.metrics}/retarget_quality.json
+    format: json
+    license: inherits the source's
+
+  # ---------------------------------------------------------------- policy learning (outputs)
+  motion_library:
+    description: Reference motions of each trained robot at the control rate (MuJoCo kinematics).
+    path: ${...roots.data}/motion_library
+    format: npz
+  motion_clips:
+    description: Clips of each motion library with their split and motion category.
+    path: ${...roots.data}/motion_clips
+    format: parquet
+    schema: motion_clips
+    schema_version: 1
+  policies:
+    description: Trained checkpoints (rsl-rl state dicts) of the teacher and the student.
+    path: ${...roots.data}/policies
+    format: torch
+  training_curves:
+    path: ${...roots.data}/training_curves
+    format: parquet
+    schema: training_curve
+    schema_version: 1
+  training_stats:
+    description: Per policy, the learning probe before and after training, steps and seconds.
+    path: ${...roots.data}/training_stats
+    format: json
+  tracking_clips:
+    description: Per-clip tracking results of every policy on every test set.
+    path: ${...roots.data}/tracking
+    format: parquet
+    schema: tracking
+    schema_version: 1
+  tracking_stats:
+    path: ${...roots.data}/tracking_stats
+    format: json
+  tracking_metrics:
+    path: ${...roots.metrics}/tracking.json
+    format: json

@@ -82,3 +82,20 @@ feet:
   left_toe: left_toe
   right_heel: right_heel
   right_toe: right_toe
+# Simulation (pipeline/robots/config.py: ActuationConfig). Reflected rotor inertias of the G1's
+# motors (kg m^2): 7520-14 for hip pitch/yaw and waist yaw, 7520-22 for hip roll and knee, 5020
+# for the arms; ankles and waist roll/pitch are driven by two 5020s through a linkage.
+actuation:
+  natural_frequency_hz: 10.0
+  damping_ratio: 2.0
+  action_scale: 0.25
+  armature:
+    "*_hip_pitch_joint": 0.010177520
+    "*_hip_yaw_joint": 0.010177520
+    waist_yaw_joint: 0.010177520
+    "*_hip_roll_joint": 0.025101925
+    "*_knee_joint": 0.025101925
+    "*_ankle_*_joint": 0.00721945
+    waist_roll_joint: 0.00721945
+    waist_pitch_joint: 0.00721945
+    "*": 0.003609725

@@ -92,3 +92,21 @@ feet:
   left_toe: left_toe
   right_heel: right_heel
   right_toe: right_toe
+# Simulation (pipeline/robots/config.py: ActuationConfig). The H1-2's rotor inertias are not
+# published with its model: these are chosen so that the 10 Hz design rule gives the stiffnesses
+# commonly used for it (hips and torso ~200 N m/rad, knees ~300, ankles ~40, shoulders ~100,
+# elbows ~40, wrists ~20). Replace them with measured values where you have them.
+actuation:
+  natural_frequency_hz: 10.0
+  damping_ratio: 2.0
+  action_scale: 0.25
+  armature:
+    "*_hip_*_joint": 0.0507
+    torso_joint: 0.0507
+    "*_knee_joint": 0.0760
+    "*_ankle_*_joint": 0.0101
+    "*_shoulder_pitch_joint": 0.0253
+    "*_shoulder_roll_joint": 0.0253
+    "*_shoulder_yaw_joint": 0.0101
+    "*_elbow_*_joint": 0.0101
+    "*_wrist_*_joint": 0.0051

@@ -4,7 +4,9 @@ quality on this machine; they are never part of the tests.
 * ``curation``: ingest + curation throughput per source and the dask speed-up
   (:mod:`pipeline.bench.curation`);
 * ``retarget``: every retargeting method on G1 and H1-2 over the shared samples
-  (:mod:`pipeline.bench.retarget`).
+  (:mod:`pipeline.bench.retarget`);
+* ``sim``: the tracking environment's steps per second with and without PPO, and evaluation
+  rollouts per second (:mod:`pipeline.bench.sim`).
 """
 
 from __future__ import annotations
@@ -14,9 +16,9 @@ import json
 import os
 import sys
 
-from pipeline.bench import curation, retarget
+from pipeline.bench import curation, retarget, sim
 
-BENCHMARKS = {"curation": curation, "retarget": retarget}
+BENCHMARKS = {"curation": curation, "retarget": retarget, "sim": sim}
 
 
 def main(argv: list[str]) -> None:

@@ -24,6 +24,9 @@ CHUNK_REPORT_VERSION = 1
 REJECTS_VERSION = 1
 ROBOT_MOTION_VERSION = 1
 RETARGET_METRICS_VERSION = 1
+MOTION_CLIPS_VERSION = 1
+TRACKING_VERSION = 1
+TRAINING_CURVE_VERSION = 1
 
 
 def frames_of(width: int, value: pa.DataType = pa.float32()) -> pa.DataType:
@@ -135,7 +138,58 @@ RETARGET_METRICS = _schema("retarget_metrics", RETARGET_METRICS_VERSION, [
     pa.field("iterations", pa.int32(), nullable=False),
 ])
 
-SCHEMAS = {s.metadata[b"phuma.schema"].decode(): s for s in (HUMAN_MOTION, CURATED_CHUNK, CHUNK_REPORT, REJECTS, ROBOT_MOTION, RETARGET_METRICS)}
+#: Clips of a robot's motion library: split (train | held_out | test_source), motion category
+#: (stationary | angular | vertical | horizontal) and the features that decided it.
+MOTION_CLIPS = _schema("motion_clips", MOTION_CLIPS_VERSION, [
+    pa.field("chunk_id", pa.string(), nullable=False),
+    pa.field("clip_id", pa.string(), nullable=False),
+    pa.field("clip_source", pa.string(), nullable=False),
+    pa.field("split", pa.string(), nullable=False),
+    pa.field("category", pa.string(), nullable=False),
+    pa.field("frames", pa.int32(), nullable=False),  # at the control rate
+    pa.field("seconds", pa.float64(), nullable=False),
+    pa.field("horizontal_speed", pa.float64(), nullable=False),  # m/s
+    pa.field("vertical_range", pa.float64(), nullable=False),  # m
+    pa.field("yaw_change_deg", pa.float64(), nullable=False),
+    pa.field("tilt_range_deg", pa.float64(), nullable=False),
+    pa.field("foot_lift", pa.float64(), nullable=False),  # m
+])
+
+#: Per-clip tracking results of one policy on one test set (pipeline.learning.evaluate).
+TRACKING = _schema("tracking", TRACKING_VERSION, [
+    pa.field("policy", pa.string(), nullable=False),
+    pa.field("test_set", pa.string(), nullable=False),
+    pa.field("chunk_id", pa.string(), nullable=False),
+    pa.field("clip_id", pa.string(), nullable=False),
+    pa.field("clip_source", pa.string(), nullable=False),
+    pa.field("split", pa.string(), nullable=False),
+    pa.field("category", pa.string(), nullable=False),
+    pa.field("criterion", pa.string(), nullable=False),  # body | pelvis
+    pa.field("clip_steps", pa.int32(), nullable=False),
+    pa.field("evaluated_steps", pa.int32(), nullable=False),
+    pa.field("body_error_mean", pa.float64(), nullable=False),  # m
+    pa.field("body_error_max", pa.float64(), nullable=False),
+    pa.field("pelvis_error_mean", pa.float64(), nullable=False),
+    pa.field("pelvis_error_max", pa.float64(), nullable=False),
+    pa.field("failure_step_15cm", pa.int32(), nullable=False),  # -1: never failed
+    pa.field("success_15cm", pa.bool_(), nullable=False),
+    pa.field("failure_step_50cm", pa.int32(), nullable=False),
+    pa.field("success_50cm", pa.bool_(), nullable=False),
+])
+
+#: Per training iteration of one policy: the episodes that ended in it.
+TRAINING_CURVE = _schema("training_curve", TRAINING_CURVE_VERSION, [
+    pa.field("policy", pa.string(), nullable=False),
+    pa.field("iteration", pa.int64(), nullable=False),
+    pa.field("episodes", pa.int64(), nullable=False),
+    pa.field("mean_episode_return", pa.float64(), nullable=False),
+    pa.field("mean_episode_length", pa.float64(), nullable=False),  # control steps
+    pa.field("lost_fraction", pa.float64(), nullable=False),
+])
+
+SCHEMAS = {s.metadata[b"phuma.schema"].decode(): s for s in (
+    HUMAN_MOTION, CURATED_CHUNK, CHUNK_REPORT, REJECTS, ROBOT_MOTION, RETARGET_METRICS, MOTION_CLIPS,
+    TRACKING, TRAINING_CURVE)}
 
 
 class SchemaError(ValueError):

@@ -12,6 +12,8 @@ robot besides its model file. Adding a robot is one such file, no code; see the 
 * ``velocity_limits``: rad/s per joint name, ``default`` for the others.
 * ``default_pose`` / ``t_pose``: joint angles (rad) of the rest pose and of the arms-out pose used
   to fit the human body's proportions; unlisted joints are 0.
+* ``actuation``: how simulation drives the joints (reflected rotor inertias and the PD design
+  rule), see :class:`ActuationConfig`.
 """
 
 from __future__ import annotations
@@ -23,6 +25,23 @@ from dataclasses import dataclass, field
 class LinkPoint:
     link: str
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class ActuationConfig:
+    """Position-controlled joints with armature-based PD gains.
+
+    ``armature`` maps joint-name patterns (``fnmatch``; the first match wins) to the reflected
+    rotor inertia of the joint's motor (kg m^2). Each joint gets stiffness ``kp = I w^2`` and
+    damping ``kd = 2 zeta I w`` with ``w = 2 pi natural_frequency_hz``: every joint responds like
+    a critically (zeta = 1) or over- (zeta > 1) damped second-order system of that bandwidth. A
+    policy action of 1 moves a joint's target by ``action_scale * effort_limit / kp`` rad.
+    """
+
+    armature: dict[str, float]
+    natural_frequency_hz: float = 10.0
+    damping_ratio: float = 2.0
+    action_scale: float = 0.25
 
 
 @dataclass(frozen=True)
@@ -39,3 +58,4 @@ class RobotConfig:
     default_pose: dict[str, float] = field(default_factory=dict)
     default_root_height: float = 0.8
     t_pose: dict[str, float] = field(default_factory=dict)
+    actuation: ActuationConfig | None = None

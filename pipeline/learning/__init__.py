@@ -1,0 +1,1 @@
+"""Policy learning and evaluation in MuJoCo: motion library, tracking MDP, PPO, distillation."""

@@ -1,0 +1,277 @@
+"""Policy learning and evaluation: split, categories, success rates, rewards, the environment and
+the CPU demo's learning check, on G1 (../shared/robots) tracking synthetic motions retargeted
+by PhySINK."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from pipeline.config import build, compose
+from pipeline.curation.curate import CurationConfig, curate_clip
+from pipeline.foot_geometry import SoleModel
+from pipeline.learning.config import TrainConfig
+from pipeline.learning.evaluate import (
+    clip_outcome, evaluate_clips, pd_replay, policy_controller, success_rates,
+)
+from pipeline.learning.mdp import Reference, State, rewards
+from pipeline.learning.motion_library import MotionLibrary, build_library, clip_table
+from pipeline.learning.split import CategoryThresholds, categorize, is_test_clip, motion_features
+from pipeline.learning.train import load_policy, make_env, save_checkpoint, train_policy, training_clips
+from pipeline.retarget.run import RetargetConfig, Retargeter
+from pipeline.robots.config import RobotConfig
+from pipeline.robots.model import load_robot
+from pipeline.rotations import matrix_to_quat
+from pipeline.synthetic import SyntheticConfig, clip_specs, generate
+
+torch.set_num_threads(1)
+
+
+# --------------------------------------------------------------------------------- split
+def test_split_is_stable_about_ten_percent_and_independent_of_other_sources():
+    names = [f"clip_{i:05d}" for i in range(5000)]
+    held = [is_test_clip("amass", n) for n in names]
+    assert 0.08 < np.mean(held) < 0.12
+    assert held == [is_test_clip("amass", n) for n in names]  # re-run
+    # adding a source (or any other clip) changes nothing for the clips already there
+    assert held == [is_test_clip("amass", n) for n in names + [f"x_{i}" for i in range(100)]][:5000]
+    assert [is_test_clip("amass", n, 0.0) for n in names[:100]] == [False] * 100
+    assert all(is_test_clip("amass", n, 1.0) for n in names[:100])
+
+
+# --------------------------------------------------------------------------------- categories
+def _trajectory(kind: str, seconds: float = 4.0, fps: float = 50.0):
+    """A hand-made root trajectory (positions, rotations) and foot heights."""
+    t = np.arange(int(seconds * fps) + 1) / fps
+    pos = np.zeros((len(t), 3))
+    pos[:, 2] = 0.79
+    yaw = np.zeros(len(t))
+    feet = np.zeros((len(t), 2))
+    if kind == "walk":
+        pos[:, 0] = 1.0 * t
+        feet[:, 0] = 0.1 * np.clip(np.sin(2 * np.pi * t), 0, None)
+    elif kind == "squat":
+        pos[:, 2] -= 0.1 * (1 - np.cos(np.pi * t))
+    elif kind == "turn":
+        yaw = np.pi / 2 * t / seconds
+    elif kind == "kick":
+        feet[:, 1] = 0.4 * np.clip(np.sin(np.pi * t / 2), 0, None)
+    elif kind == "sway":  # stationary: small pelvis motion, feet planted
+        pos[:, 0] = 0.02 * np.sin(2 * np.pi * t)
+        pos[:, 2] += 0.01 * np.sin(2 * np.pi * t)
+    c, s = np.cos(yaw), np.sin(yaw)
+    rot = np.zeros((len(t), 3, 3))
+    rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1], rot[:, 2, 2] = c, -s, s, c, 1.0
+    return pos, rot, feet, fps
+
+
+@pytest.mark.parametrize("kind, category", [("walk", "horizontal"), ("squat", "vertical"), ("turn", "angular"),
+                                            ("kick", "angular"), ("sway", "stationary")])
+def test_categories_of_hand_made_trajectories(kind, category):
+    assert categorize(motion_features(*_trajectory(kind)), CategoryThresholds()) == category
+
+
+def test_category_thresholds_decide():
+    walk = motion_features(*_trajectory("walk"))
+    assert walk["horizontal_speed"] == pytest.approx(1.0, rel=1e-6)
+    assert categorize(walk, CategoryThresholds(horizontal_speed=1.5)) == "stationary"  # its feet lift 0.1 m only
+    turn = motion_features(*_trajectory("turn"))
+    assert turn["yaw_change_deg"] == pytest.approx(90.0, rel=1e-6)
+    assert categorize(turn, CategoryThresholds(angular_yaw_deg=100.0)) == "stationary"
+
+
+# --------------------------------------------------------------------------------- success
+def test_clip_outcome_and_success_rates_on_hand_made_error_curves():
+    steady = np.full(100, 0.05)
+    late_fall = np.concatenate([np.full(80, 0.1), np.linspace(0.1, 0.8, 20)])
+    outcome = clip_outcome(late_fall, (0.15, 0.5))
+    first_over = int(np.flatnonzero(late_fall >= 0.15)[0])
+    assert outcome["failure_step_15cm"] == first_over and outcome["success_15cm"] is False
+    assert outcome["success_50cm"] is False and outcome["failure_step_50cm"] > first_over
+    assert clip_outcome(steady, (0.15, 0.5))["failure_step_15cm"] == -1
+    assert clip_outcome(np.array([0.149, 0.15]), (0.15,))["success_15cm"] is False  # reaching it fails
+
+    rows = []
+    for category, curves in {"stationary": [steady, steady, late_fall], "horizontal": [late_fall],
+                             "vertical": [np.full(10, 0.3)]}.items():
+        for curve in curves:
+            rows.append({"category": category, **clip_outcome(curve, (0.15, 0.5))})
+    rates = success_rates(pd.DataFrame(rows), (0.15, 0.5))
+    assert rates["15cm"] == {"total": 40.0, "stationary": pytest.approx(200 / 3), "angular": None,
+                             "vertical": 0.0, "horizontal": 0.0}
+    assert rates["50cm"]["total"] == 60.0 and rates["50cm"]["vertical"] == 100.0
+
+
+# --------------------------------------------------------------------------------- rewards
+def _state_and_reference(n=2, bodies=3, joints=4):
+    g = torch.Generator().manual_seed(0)
+    quat = torch.nn.functional.normalize(torch.randn(n, bodies, 4, generator=g), dim=-1)
+    state = State(body_pos=torch.randn(n, bodies, 3, generator=g), body_quat=quat,
+                  body_lin_vel=torch.randn(n, bodies, 3, generator=g), body_ang_vel=torch.randn(n, bodies, 3, generator=g),
+                  joint_pos=torch.zeros(n, joints), joint_vel=torch.full((n, joints), 2.0),
+                  joint_torque=torch.full((n, joints), -3.0), action=torch.ones(n, joints), last_action=torch.zeros(n, joints))
+    ref = Reference(body_pos=state.body_pos[:, None].clone(), body_quat=state.body_quat[:, None].clone(),
+                    body_lin_vel=state.body_lin_vel[:, None].clone(), body_ang_vel=state.body_ang_vel[:, None].clone(),
+                    joint_pos=torch.zeros(n, 1, joints), time=torch.zeros(n, 1))
+    return state, ref
+
+
+def test_reward_terms_on_hand_made_states():
+    state, ref = _state_and_reference()
+    for name in ("body_position", "root_height", "body_rotation", "body_velocity", "body_angular_velocity"):
+        assert torch.allclose(rewards.TERMS[name](state, ref, 10.0), torch.ones(2)), name  # perfect tracking
+    ref.body_pos[:, 0] += torch.tensor([0.1, 0.0, 0.0])  # every body 10 cm off
+    assert torch.allclose(rewards.body_position(state, ref, 100.0), torch.exp(torch.tensor(-1.0)))
+    assert torch.allclose(rewards.root_height(state, ref, 100.0), torch.ones(2))  # horizontal offset only
+    ref.body_pos[:, 0, 0, 2] += 0.1
+    assert torch.allclose(rewards.root_height(state, ref, 100.0), torch.exp(torch.tensor(-1.0)))
+    # a rotation of 0.2 rad about z of every body
+    turn = torch.tensor([np.cos(0.1), 0.0, 0.0, np.sin(0.1)], dtype=torch.float32)
+    from pipeline.learning.mdp import quaternions as Q
+    ref.body_quat[:, 0] = Q.multiply(state.body_quat, turn.expand_as(state.body_quat))
+    assert torch.allclose(rewards.body_rotation(state, ref, 10.0), torch.exp(torch.tensor(-0.4)), atol=1e-5)
+    assert torch.allclose(rewards.power(state, ref), torch.full((2,), 24.0))  # 4 joints x |-3 Nm x 2 rad/s|
+    assert torch.allclose(rewards.action_rate(state, ref), torch.full((2,), 4.0))
+
+
+# --------------------------------------------------------------------------------- environment
+@pytest.fixture(scope="module")
+def config():
+    cfg = compose([])
+    robot = build(RobotConfig, OmegaConf.to_container(cfg.robots.g1, resolve=True))
+    return cfg, robot, build(TrainConfig, OmegaConf.to_container(cfg.train, resolve=True))
+
+
+@pytest.fixture(scope="module")
+def library(config):
+    """G1 motion library of synthetic clips (one of each kind, clean) retargeted by PhySINK."""
+    cfg, robot, train = config
+    retargeter = Retargeter(load_robot(robot), build(RetargetConfig, OmegaConf.to_container(cfg.retarget)))
+    synth = SyntheticConfig(clips_per_kind=1, artifact_every=0, duration_s=(8.0, 8.0))
+    rows = []
+    for spec in clip_specs(synth):
+        for chunk in curate_clip(generate(spec, synth, SoleModel()), CurationConfig()).chunks:
+            if not chunk.kept:
+                continue
+            m = chunk.motion
+            tr = retargeter.run("physink", m.joints.astype(np.float64), m.foot_points.astype(np.float64),
+                                chunk.labels, m.fps).trajectory
+            rows.append({"chunk_id": chunk.chunk_id, "clip_id": m.clip_id, "source": "synthetic", "fps": m.fps,
+                         "root_pos": tr.root_pos, "root_quat": matrix_to_quat(tr.root_rot), "joint_pos": tr.joints})
+    frame = pd.DataFrame(rows)
+    video = frame.iloc[:1].assign(source="video", chunk_id="video/0")
+    return build_library(robot.mjcf, pd.concat([frame, video], ignore_index=True), train.library.fps,
+                         train.library.test_fraction, train.library.categories, test_sources=("video",))
+
+
+def test_library_holds_mujoco_kinematics_at_the_control_rate(config, library):
+    cfg, robot, train = config
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(robot.mjcf)
+    data = mujoco.MjData(model)
+    c = 1
+    frame = library.starts[c] + 10
+    data.qpos[:] = library.qpos[frame]
+    mujoco.mj_kinematics(model, data)
+    bodies = [model.body(n).id for n in library.body_names]
+    assert np.allclose(data.xpos[bodies], library.body_pos[frame], atol=1e-9)
+    # velocities are the central differences of the positions at 50 Hz
+    diff = (library.body_pos[frame + 1] - library.body_pos[frame - 1]) * 25.0
+    assert np.allclose(library.body_lin_vel[frame], diff, atol=1e-9)
+    table = clip_table(library)
+    assert set(table.category) <= {"stationary", "angular", "vertical", "horizontal"}
+    assert (table.split[table.clip_source == "video"] == "test_source").all()
+    assert (table.split[table.clip_source == "synthetic"] != "test_source").all()
+    assert table.groupby("category").size().sum() == library.num_clips
+    walk = table[table.clip_id.str.startswith("walk")]
+    assert (walk.category == "horizontal").all() and (walk.horizontal_speed > 0.4).all()
+
+
+def test_library_round_trips_and_selects(tmp_path, library):
+    library.save(tmp_path / "lib.npz")
+    loaded = MotionLibrary.load(tmp_path / "lib.npz")
+    assert loaded.body_names == library.body_names and np.array_equal(loaded.qpos, library.qpos)
+    train = training_clips(loaded, 1)
+    assert (train.splits == "train").all() and len(set(train.categories)) == train.num_clips
+    assert np.array_equal(train.qpos[: train.lengths[0]],
+                          library.qpos[library.starts[list(library.chunk_ids).index(train.chunk_ids[0])]:][: train.lengths[0]])
+
+
+def test_environment_starts_in_the_reference_state_and_pd_replay_tracks_a_while(config, library):
+    cfg, robot, train = config
+    env = make_env(robot, library, train, num_envs=4, auto_reset=False)
+    ids = torch.arange(4)
+    env.reset_to(ids, torch.tensor([0, 1, 2, 3]), torch.tensor([0, 5, 10, 15]))
+    state = env.state
+    now, future = env.reference()
+    assert torch.allclose(state.body_pos, now.body_pos[:, 0], atol=1e-5)
+    assert future.body_pos.shape[1] == len(train.env.future_steps)
+    obs = env.get_observations()
+    assert obs["policy"].shape[0] == 4 and obs["student"].shape[1] < obs["policy"].shape[1]
+    # the reference action reproduces the reference joint angles
+    targets = env._default + env._scale * obs["reference_action"]
+    assert torch.allclose(targets, env.reference_joint_targets(), atol=1e-5)
+    _, reward, done, extras = pd_replay(env, obs)
+    assert not done.any() and (reward > 0).all() and extras["log"]["/tracking/mean_body_error_m"] < 0.05
+
+
+def test_evaluation_and_checkpoints(tmp_path, config, library):
+    cfg, robot, train = config
+    env = make_env(robot, library, train, num_envs=8, auto_reset=False)
+    clips = list(range(min(3, library.num_clips)))
+    replay = evaluate_clips(env, pd_replay, clips, "body", (0.15, 0.5))
+    assert list(replay.chunk_id) == [library.chunk_ids[c] for c in clips]
+    assert (replay.evaluated_steps <= replay.clip_steps).all() and (replay.body_error_mean > 0).all()
+    failed = replay[~replay.success_15cm]
+    assert (failed.failure_step_15cm >= 0).all()
+    # a saved teacher checkpoint loads into a policy that acts like the trained runner's
+    train_env = make_env(robot, training_clips(library, 1), train, num_envs=8)
+    probe_env = make_env(robot, training_clips(library, 1), train, num_envs=4, auto_reset=False)
+    from dataclasses import replace
+    runner, record, curve = train_policy("teacher", train_env, probe_env, replace(train.teacher, iterations=1), 1)
+    save_checkpoint(runner, tmp_path / "teacher.pt")
+    policy = load_policy("teacher", tmp_path / "teacher.pt", env, train.teacher.runner)
+    obs = env.get_observations()
+    with torch.inference_mode():
+        assert torch.allclose(policy(obs), runner.get_inference_policy()(obs), atol=1e-6)
+    teacher = evaluate_clips(env, policy_controller(policy), clips, "body", (0.15, 0.5))
+    assert len(teacher) == len(clips) and set(curve.columns) >= {"iteration", "mean_episode_length"}
+    assert json.dumps(record)
+
+
+@pytest.mark.slow
+def test_cpu_demo_teacher_learns(config, library):
+    """The learning check of train=cpu_demo (fixed seeds): from the same fixed starts, the
+    deterministic policy's mean episode length and return rise by at least 10% in training."""
+    cfg, robot, train = config
+    clips = training_clips(library, train.train_clips_per_category)
+    env = make_env(robot, clips, train)
+    probe_env = make_env(robot, clips, train, num_envs=train.probe_envs, auto_reset=False)
+    _, record, _ = train_policy("teacher", env, probe_env, train.teacher, train.probe_seed)
+    before, after = record["probe_before"], record["probe_after"]
+    assert after["mean_episode_length"] >= 1.1 * before["mean_episode_length"], record
+    assert after["mean_episode_return"] >= 1.1 * before["mean_episode_return"], record
+
+
+@pytest.mark.slow
+def test_warp_backend_runs_on_cpu_like_mujoco(config, library):
+    """MuJoCo Warp (the GPU configuration's engine) on Warp's CPU device: a few steps of PD
+    replay from the same reference states agree with plain MuJoCo."""
+    pytest.importorskip("mujoco_warp", reason="mujoco-warp is not installed (pip install -e '.[warp]')")
+    cfg, robot, train = config
+    from dataclasses import replace
+    warp_cfg = replace(train, env=replace(train.env, backend="warp", device="cpu"))
+    envs = [make_env(robot, library, t, num_envs=2, auto_reset=False) for t in (train, warp_cfg)]
+    for env in envs:
+        env.reset_to(torch.arange(2), torch.tensor([0, 1]), torch.tensor([3, 7]))
+        obs = env.get_observations()
+        for _ in range(3):
+            obs, reward, done, _ = pd_replay(env, obs)
+    cpu, warp = (env.state for env in envs)
+    assert torch.isfinite(warp.body_pos).all()
+    assert torch.allclose(warp.body_pos, cpu.body_pos, atol=2e-3)
+    assert torch.allclose(warp.joint_pos, cpu.joint_pos, atol=2e-2)
