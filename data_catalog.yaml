@@ -183,3 +183,13 @@ datasets:
   tracking_metrics:
     path: ${...roots.metrics}/tracking.json
     format: json
+
+  # ---------------------------------------------------------------- looking at the results
+  previews:
+    description: GIFs of a few retargeted chunks per source and robot (MuJoCo offscreen rendering).
+    path: ${...roots.data}/previews
+    format: gif
+  report:
+    description: The static HTML report built from the metrics and tables.
+    path: ${...roots.data}/report
+    format: html

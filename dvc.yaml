@@ -177,7 +177,7 @@ stages:
         - robots.${item}
       outs:
         - ${catalog.datasets.policies.path}/robot=${item}/teacher.pt
-        - ${catalog.datasets.training_curves.path}/robot=${item}/teacher.parquet
+        - ${catalog.datasets.training_curves.path}/robot=${item}/part-teacher.parquet
         - ${catalog.datasets.training_stats.path}/robot=${item}/teacher.json
 
   distill_student:
@@ -196,7 +196,7 @@ stages:
       params: *learning_params
       outs:
         - ${catalog.datasets.policies.path}/robot=${item}/student.pt
-        - ${catalog.datasets.training_curves.path}/robot=${item}/student.parquet
+        - ${catalog.datasets.training_curves.path}/robot=${item}/part-student.parquet
         - ${catalog.datasets.training_stats.path}/robot=${item}/student.json
 
   evaluate_tracking:
@@ -227,3 +227,29 @@ stages:
       - train.robots
     metrics:
       - ${catalog.datasets.tracking_metrics.path}
+
+  previews:
+    cmd: python -m stages.previews ${hydra}
+    deps:
+      - ${catalog.datasets.retargeted.path}
+      - stages/previews.py
+      - pipeline/export/preview.py
+    params:
+      - report
+      - robots
+    outs:
+      - ${catalog.datasets.previews.path}
+
+  report:
+    cmd: python -m stages.report ${hydra}
+    deps:
+      - ${catalog.datasets.curation_metrics.path}
+      - ${catalog.datasets.retarget_quality.path}
+      - ${catalog.datasets.tracking_metrics.path}
+      - ${catalog.datasets.retargeted.path}
+      - ${catalog.datasets.motion_clips.path}
+      - ${catalog.datasets.previews.path}
+      - stages/report.py
+      - pipeline/report.py
+    outs:
+      - ${catalog.datasets.report.path}

@@ -191,6 +191,15 @@ catalog:
     tracking_metrics:
       path: metrics/tracking.json
       format: json
+    previews:
+      description: GIFs of a few retargeted chunks per source and robot (MuJoCo offscreen
+        rendering).
+      path: data/previews
+      format: gif
+    report:
+      description: The static HTML report built from the metrics and tables.
+      path: data/report
+      format: html
 sources:
   synthetic:
     generator:
@@ -700,9 +709,9 @@ train:
   name: cpu_demo
   robots:
   - g1
-  servo_frequency_hz: null
+  servo_frequency_hz: 20.0
   train_clips_per_category: 2
-  probe_envs: 32
+  probe_envs: 64
   probe_seed: 1
   library:
     fps: 50.0
@@ -714,7 +723,7 @@ train:
       angular_tilt_deg: 20.0
       foot_lift: 0.25
   env:
-    num_envs: 64
+    num_envs: 128
     timestep: 0.005
     decimation: 4
     future_steps:
@@ -749,7 +758,7 @@ train:
       action_rate:
         weight: -0.01
   teacher:
-    iterations: 80
+    iterations: 100
     seed: 0
     runner:
       num_steps_per_env: 24
@@ -843,3 +852,7 @@ ingest:
   clips_per_shard: 8
   skeleton_map_dirs:
   - conf/skeletons
+report:
+  previews_per_source: 1
+  preview_seconds: 3.0
+  preview_fps: 10.0

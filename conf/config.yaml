@@ -25,6 +25,11 @@ ingest:
   clips_per_shard: 8
   skeleton_map_dirs: [conf/skeletons]   # add your own dialect maps here (YAML, no code)
 
+report:
+  previews_per_source: 1    # rendered chunks per source and robot (stage previews)
+  preview_seconds: 3.0
+  preview_fps: 10.0
+
 hydra:
   run:
     dir: .

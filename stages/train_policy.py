@@ -3,7 +3,7 @@
 library (``train.train_clips_per_category`` of each category, or all).
 
 Writes ``policies/robot=<robot>/<policy>.pt`` (the rsl-rl checkpoint, atomically),
-``training_curves/robot=<robot>/<policy>.parquet`` (per iteration: episodes that ended, their
+``training_curves/robot=<robot>/part-<policy>.parquet`` (per iteration: episodes that ended, their
 mean return and length, fraction that lost track) and ``training_stats/robot=<robot>/<policy>.json``
 (the learning probe before and after training; environment steps; seconds).
 """
@@ -45,7 +45,7 @@ def main(cfg: DictConfig) -> None:
     save_checkpoint(runner, policies / f"{kind}.pt", {"robot": name, "config": train.name})
     curve.insert(0, "policy", kind)
     write_table(pa.Table.from_pandas(curve, schema=schema.TRAINING_CURVE, preserve_index=False),
-                robot_dir(cfg, "training_curves", name) / f"{kind}.parquet", schema.TRAINING_CURVE)
+                robot_dir(cfg, "training_curves", name) / f"part-{kind}.parquet", schema.TRAINING_CURVE)
     write_json(robot_dir(cfg, "training_stats", name) / f"{kind}.json", record)
     b, a = record["probe_before"], record["probe_after"]
     log.info("%s %s: %d clips, %d iterations, %d steps in %.0f s; probe episode length %.1f -> %.1f, "

@@ -10,6 +10,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from tests.chromium import chromium_binary, load_page
 from tests.conftest import ROOT, SHARED
 
 pytestmark = pytest.mark.slow
@@ -58,7 +59,7 @@ def exp_run(repo: Path, *overrides: str) -> str:
 
 LEARNING = {"motion_library@g1", "train_teacher@g1", "distill_student@g1", "evaluate_tracking@g1",
             "tracking_summary"}
-RETARGET = {"retarget@g1", "retarget@h1_2", "retarget_summary", *LEARNING}
+RETARGET = {"retarget@g1", "retarget@h1_2", "retarget_summary", *LEARNING, "previews", "report"}
 
 
 def _ran(log: str) -> set[str]:
@@ -102,6 +103,58 @@ def test_repro_noop_and_incremental_rerun(repo):
     stricter = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
     assert stricter["rejections"]["root_jerk"] > metrics["rejections"]["root_jerk"]
     assert stricter["input_clips"] == metrics["input_clips"]
+    check_report(repo)
+
+
+def test_queries_over_the_outputs(repo):
+    """The README's ways of querying: pandas with partition filters (robot, source, category,
+    pass/fail of a curation criterion), dask.dataframe over the same files; and every Parquet
+    file of every catalog table matches the schema and version the catalog names."""
+    import dask.dataframe as dd
+    import yaml
+
+    from pipeline.io import schema
+    from pipeline.io.parquet import read_partitioned
+
+    data = repo / "data"
+    report = pd.read_parquet(data / "chunk_report", filters=[("source", "=", "synthetic"), ("pass_root_jerk", "=", False)])
+    assert len(report) > 0 and not report.pass_root_jerk.any() and "root_jerk" in ",".join(report.reject_reasons)
+    limit = yaml.safe_load((repo / "params.yaml").read_text())["curation"]["thresholds"]["root_jerk_max"]
+    assert (report.root_jerk >= limit).all()
+    motion = pd.read_parquet(data / "retargeted", filters=[("robot", "=", "g1"), ("source", "=", "synthetic")],
+                             columns=["chunk_id", "num_frames", "robot"])
+    clips = pd.read_parquet(data / "motion_clips", filters=[("category", "=", "horizontal")])
+    assert len(clips) > 0 and set(clips.category) == {"horizontal"} and set(clips.chunk_id) <= set(motion.chunk_id)
+    walking = motion.merge(clips, on="chunk_id")
+    assert walking.num_frames.sum() > 0
+    lazy = dd.read_parquet(data / "chunk_report", filters=[("source", "=", "synthetic")])
+    kept = lazy.groupby("kept").size().compute()
+    assert kept[True] == len(motion) and kept.sum() == len(pd.read_parquet(data / "chunk_report"))
+    catalog = yaml.safe_load((repo / "data_catalog.yaml").read_text())["datasets"]
+    checked = 0
+    for name, entry in catalog.items():
+        if entry.get("format") != "parquet":
+            continue
+        expected = schema.SCHEMAS[entry["schema"]]
+        assert int(expected.metadata[b"phuma.schema_version"]) == entry["schema_version"], name
+        root = repo / entry["path"].replace("${...roots.data}", "data")
+        if root.exists():
+            read_partitioned(root, expected)  # checks every file's schema and version
+            checked += 1
+    assert checked >= 10
+
+
+def check_report(repo: Path) -> None:
+    """The report renders in headless Chromium: every figure loads, no console errors."""
+    previews = json.loads((repo / "data" / "previews" / "index.json").read_text())
+    page = repo / "data" / "report" / "index.html"
+    assert "Tracking success rates" in page.read_text()
+    if chromium_binary() is None:
+        pytest.skip("Chromium is not installed (apt-get install chromium): the report was built but not loaded")
+    seen = load_page(page)
+    assert seen["errors"] == [] and seen["broken_images"] == [], seen
+    radars, bars = 2, 2
+    assert seen["images"] == radars + bars + len(previews["previews"]) and seen["height"] > 1000
 
 
 def test_dvc_exp_run_with_a_hydra_override(repo):

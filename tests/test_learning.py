@@ -275,3 +275,37 @@ def test_warp_backend_runs_on_cpu_like_mujoco(config, library):
     assert torch.isfinite(warp.body_pos).all()
     assert torch.allclose(warp.body_pos, cpu.body_pos, atol=2e-3)
     assert torch.allclose(warp.joint_pos, cpu.joint_pos, atol=2e-2)
+
+
+@pytest.mark.parametrize("robot_name", ["g1", "h1_2"])
+def test_each_robot_stands_in_the_environment(robot_name):
+    """A hand-made reference: the robot's default pose at its default root height for 2 s.
+    With the robot's own servos, PD replay holds it for the first half second (mean body error
+    under 5 cm), and the observation sizes follow the robot."""
+    cfg = compose([])
+    robot = build(RobotConfig, OmegaConf.to_container(cfg.robots[robot_name], resolve=True))
+    train = build(TrainConfig, OmegaConf.to_container(cfg.train, resolve=True))
+    import mujoco
+    from dataclasses import replace
+
+    model = mujoco.MjModel.from_xml_path(robot.mjcf)
+    names = [model.joint(j).name for j in range(1, model.njnt)]
+    frames = 61
+    joints = np.tile([robot.default_pose.get(n, 0.0) for n in names], (frames, 1))
+    root = np.tile([0.0, 0.0, robot.default_root_height], (frames, 1))
+    quat = np.tile([1.0, 0.0, 0.0, 0.0], (frames, 1))
+    rows = pd.DataFrame([{"chunk_id": "stand/0", "clip_id": "stand", "source": "hand_made", "fps": 30.0,
+                          "root_pos": root, "root_quat": quat, "joint_pos": joints}])
+    library = build_library(robot.mjcf, rows, 50.0, 0.0, CategoryThresholds())
+    assert library.categories.tolist() == ["stationary"] and library.splits.tolist() == ["train"]
+    env = make_env(robot, library, replace(train, servo_frequency_hz=None), num_envs=2, auto_reset=False)
+    env.reset_to(torch.arange(2), torch.zeros(2, dtype=torch.long), torch.zeros(2, dtype=torch.long))
+    obs = env.get_observations()
+    n, bodies = len(names), len(library.body_names)
+    assert obs["reference_action"].shape == (2, n)
+    assert obs["student"].shape[1] == 1 + 3 * (bodies - 1) + 6 * bodies + 6 * bodies + 3 * n + 11 * len(train.env.future_steps)
+    errors = []
+    for _ in range(25):
+        obs, reward, done, extras = pd_replay(env, obs)
+        errors.append(float(extras["log"]["/tracking/mean_body_error_m"]))
+    assert max(errors) < 0.05 and not done.any()

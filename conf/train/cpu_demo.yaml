@@ -4,9 +4,10 @@
 # success rates are reported, not expected to be good. Paper-scale settings: train=gpu.
 name: cpu_demo
 robots: [g1]                  # each gets motion_library / train_teacher / distill_student / evaluate stages
-servo_frequency_hz: null      # null: the robot's actuation.natural_frequency_hz (armature-based PD gains)
+servo_frequency_hz: 20.0      # twice the G1's 10 Hz servos (null: the robot's actuation.natural_frequency_hz): a
+                              # few CPU minutes learn to stay up longer with them; train=gpu uses the robot's own
 train_clips_per_category: 2
-probe_envs: 32                # the learning probe: fixed starts, before and after training
+probe_envs: 64                # the learning probe: fixed starts, before and after training
 probe_seed: 1
 
 library:
@@ -20,7 +21,7 @@ library:
     foot_lift: 0.25           # m
 
 env:
-  num_envs: 64
+  num_envs: 128
   timestep: 0.005             # 200 Hz physics
   decimation: 4               # 50 Hz policy
   future_steps: [1, 5, 10]    # control steps ahead in the goal (the paper: 15 frames)
@@ -41,7 +42,7 @@ env:
     action_rate: {weight: -0.01}   # the paper's -0.2 stops a 4-minute run from moving at all
 
 teacher:                      # PPO (rsl-rl OnPolicyRunner); the actor acts around PD replay
-  iterations: 80
+  iterations: 100
   seed: 0
   runner:
     num_steps_per_env: 24

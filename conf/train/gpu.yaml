@@ -11,6 +11,7 @@ defaults:
 name: gpu
 robots: [g1, h1_2]
 train_clips_per_category: null
+servo_frequency_hz: null      # the robot's own servos (G1: 10 Hz)
 library:
   fps: 50.0
 env:

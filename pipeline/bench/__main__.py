@@ -6,7 +6,9 @@ quality on this machine; they are never part of the tests.
 * ``retarget``: every retargeting method on G1 and H1-2 over the shared samples
   (:mod:`pipeline.bench.retarget`);
 * ``sim``: the tracking environment's steps per second with and without PPO, and evaluation
-  rollouts per second (:mod:`pipeline.bench.sim`).
+  rollouts per second (:mod:`pipeline.bench.sim`);
+* ``scale``: the data stages on 100 hours of synthetic motion with 1 and 2 workers, peak memory,
+  and the projection for the PHUMA dataset on 64 cores (:mod:`pipeline.bench.scale`).
 """
 
 from __future__ import annotations
@@ -16,9 +18,9 @@ import json
 import os
 import sys
 
-from pipeline.bench import curation, retarget, sim
+from pipeline.bench import curation, retarget, scale, sim
 
-BENCHMARKS = {"curation": curation, "retarget": retarget, "sim": sim}
+BENCHMARKS = {"curation": curation, "retarget": retarget, "sim": sim, "scale": scale}
 
 
 def main(argv: list[str]) -> None:

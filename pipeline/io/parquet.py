@@ -28,7 +28,9 @@ ROW_GROUP_SIZE = 64
 
 
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file + fsync + rename)."""
+    """Write ``data`` to ``path`` atomically (temporary file + fsync + rename): on any failure
+    (a full disk, say) the old file, if any, is untouched, the temporary file is removed, and
+    the ``OSError`` names ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -38,6 +40,10 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
+    except OSError as error:
+        Path(tmp).unlink(missing_ok=True)
+        raise OSError(error.errno, f"{error.strerror}: writing {path} ({len(data)} bytes) failed; "
+                                   f"nothing was written there") from error
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -1,0 +1,1 @@
+"""Exporters: views of the pipeline's clips for other tools (Foxglove MCAP)."""

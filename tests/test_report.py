@@ -1,0 +1,65 @@
+"""The report: its tables from hand-made metrics, and the headless-Chromium check that catches
+a broken page (the pipeline's own report is checked in tests/test_dvc_pipeline.py)."""
+
+import pandas as pd
+import pytest
+
+from pipeline.report import curation_table, dataset_table, quality_table, tracking_table, write_report
+from tests.chromium import chromium_binary, load_page
+
+CURATION = {"synthetic": {"input_clips": 4, "input_hours": 0.1, "chunks": 10, "kept_chunks": 8, "kept_hours": 0.08,
+                          "rejections": {"root_jerk": 1, "foot_contact": 2}}}
+QUALITY = {"g1": {m: {"motion_fidelity": f, "joint_feasibility": 100.0, "non_floating": 99.0, "non_penetration": 98.0,
+                      "non_skating": 90.0, "mpjpe_cm": 2.0, "frames_per_second_per_core": 500.0, "clips": 8}
+                  for m, f in (("ik", 20.0), ("physink", 99.0))}}
+TRACKING = {"g1": {"teacher": {"held_out": {"15cm": {"total": 50.0, "stationary": 100.0, "angular": None,
+                                                     "vertical": 0.0, "horizontal": 50.0}}}}}
+
+
+def test_tables_from_hand_made_metrics():
+    cur = curation_table(CURATION)
+    assert cur.loc[0, "retention_%"] == 80.0 and cur.loc[0, "rejected_foot_contact"] == 2
+    q = quality_table(QUALITY)
+    assert list(q.method) == ["ik", "physink"] and q.motion_fidelity.tolist() == [20.0, 99.0]
+    t = tracking_table(TRACKING)
+    assert t.iloc[0][["policy", "test_set", "threshold", "total"]].tolist() == ["teacher", "held_out", "15cm", 50.0]
+    motion = pd.DataFrame({"robot": "g1", "source": ["a", "a", "b"], "chunk_id": ["x", "y", "z"],
+                           "num_frames": [120, 60, 30], "fps": 30.0})
+    clips = pd.DataFrame({"robot": "g1", "chunk_id": ["x", "y"], "category": ["angular", "angular"]})
+    d = dataset_table(motion, clips).set_index("source")
+    assert d.loc["a", "clips"] == 2 and d.loc["a", "frames"] == 180 and d.loc["a", "hours"] == pytest.approx(6 / 3600)
+    assert d.loc["a", "angular"] == 2 and pd.isna(d.loc["b", "angular"])
+
+
+@pytest.mark.skipif(chromium_binary() is None, reason="Chromium is not installed (apt-get install chromium)")
+def test_chromium_check_passes_a_good_page_and_catches_a_broken_one(tmp_path):
+    parts = {"dataset": pd.DataFrame({"source": ["a"], "clips": [1]}), "curation": curation_table(CURATION),
+             "quality": quality_table(QUALITY), "tracking": tracking_table(TRACKING)}
+    write_report(tmp_path / "good", parts, [], "Previews were not rendered: no GL", None)
+    good = load_page(tmp_path / "good" / "index.html")
+    assert good["errors"] == [] and good["broken_images"] == [] and good["images"] == 3  # a radar chart, two bar charts
+    assert good["title"] == "PHUMA pipeline report"
+    (tmp_path / "good" / "radar_g1.png").unlink()
+    broken = load_page(tmp_path / "good" / "index.html")
+    assert len(broken["broken_images"]) == 1 and broken["broken_images"][0].endswith("radar_g1.png")
+    assert any("ERR_FILE_NOT_FOUND" in e for e in broken["errors"])
+
+
+def test_previews_without_an_opengl_backend_are_skipped_with_the_reason(tmp_path):
+    """With a GL backend that cannot render (here one that is not a real backend), the previews
+    stage renders nothing, records why, and succeeds."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT, SHARED
+
+    env = {**os.environ, "MUJOCO_GL": "no-such-backend", "PHUMA_SHARED": str(SHARED)}
+    out = subprocess.run([sys.executable, "-m", "stages.previews", f"catalog.roots.data={tmp_path}"],
+                         cwd=ROOT, env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+    index = json.loads((tmp_path / "previews" / "index.json").read_text())
+    assert index["rendered"] is False and index["previews"] == []
+    assert "MUJOCO_GL=no-such-backend" in index["reason"]
+    assert "not rendered" in out.stdout + out.stderr
