@@ -42,8 +42,11 @@ def repo(tmp_path_factory) -> Path:
     return dest
 
 
-#: Orchestration tests train for 2 iterations; tests/test_learning.py checks cpu_demo's learning.
-FAST = ["train.teacher.iterations=2", "train.student.iterations=2"]
+#: Orchestration tests keep every stage but shrink the expensive ones: 2 training iterations on
+#: 16 environments (tests/test_learning.py checks cpu_demo's learning), the baseline retargeting
+#: methods measured on 16 chunks (PhySINK still retargets every chunk), 1 s previews.
+FAST = ["train.teacher.iterations=2", "train.student.iterations=2", "train.env.num_envs=16", "train.probe_envs=8",
+        "retarget.max_eval_chunks=16", "report.preview_seconds=1.0"]
 
 
 def reset(repo: Path) -> None:
@@ -159,7 +162,6 @@ def check_report(repo: Path) -> None:
 
 def test_dvc_exp_run_with_a_hydra_override(repo):
     reset(repo)
-    run(["dvc", "repro"], repo)
     out = exp_run(repo, "curation.thresholds.foot_contact_min=0.9")
     assert "curate@synthetic" in out and "ingest@synthetic" not in _ran(out)
     params = (repo / "params.yaml").read_text()
