@@ -47,13 +47,15 @@ def repo(tmp_path_factory) -> Path:
 #: methods measured on 16 chunks (PhySINK still retargets every chunk), 1 s previews.
 FAST = ["train.teacher.iterations=2", "train.student.iterations=2", "train.env.num_envs=16", "train.probe_envs=8",
         "retarget.max_eval_chunks=16", "report.preview_seconds=1.0"]
+#: ... and half the synthetic dataset (2 clips of each kind, 16 in all; 2 of them held out).
+SYNTHETIC = ["sources.synthetic.generator.clips_per_kind=2"]
 
 
 def reset(repo: Path) -> None:
     """Committed conf/ and params.yaml, recomposed for this machine's $PHUMA_SHARED (the copy
     does not sit beside ../shared) with short training."""
     run(["git", "checkout", "-q", "--", "conf", "params.yaml"], repo)
-    run([sys.executable, "-m", "stages.compose", *FAST], repo)
+    run([sys.executable, "-m", "stages.compose", *FAST, *SYNTHETIC], repo)
 
 
 def exp_run(repo: Path, *overrides: str) -> str:
@@ -74,7 +76,7 @@ def test_repro_noop_and_incremental_rerun(repo):
     assert _ran(first) == {"ingest@synthetic", "curate@synthetic", "curation_summary", *RETARGET,
                            "shape@g1", "shape@h1_2"}
     metrics = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
-    assert metrics["input_clips"] == 32 and 0 < metrics["kept_chunks"] < metrics["chunks"]
+    assert metrics["input_clips"] == 16 and 0 < metrics["kept_chunks"] < metrics["chunks"]
     assert sum(metrics["rejections"].values()) > 0
     quality = json.loads((repo / "metrics" / "retarget_quality.json").read_text())
     assert set(quality) == {"g1", "h1_2"}
@@ -100,7 +102,7 @@ def test_repro_noop_and_incremental_rerun(repo):
 
     conf = repo / "conf" / "curation" / "default.yaml"
     conf.write_text(conf.read_text().replace("root_jerk_max: 50.0", "root_jerk_max: 20.0"))
-    run([sys.executable, "-m", "stages.compose"], repo)
+    run([sys.executable, "-m", "stages.compose", *FAST, *SYNTHETIC], repo)
     third = run(["dvc", "repro"], repo)
     assert _ran(third) == {"curate@synthetic", "curation_summary", *RETARGET}  # and what uses them
     stricter = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
@@ -162,7 +164,7 @@ def check_report(repo: Path) -> None:
 
 def test_dvc_exp_run_with_a_hydra_override(repo):
     reset(repo)
-    out = exp_run(repo, "curation.thresholds.foot_contact_min=0.9")
+    out = exp_run(repo, "curation.thresholds.foot_contact_min=0.9", *SYNTHETIC)
     assert "curate@synthetic" in out and "ingest@synthetic" not in _ran(out)
     params = (repo / "params.yaml").read_text()
     assert "foot_contact_min: 0.9" in params
