@@ -44,9 +44,9 @@ def repo(tmp_path_factory) -> Path:
 
 #: Orchestration tests keep every stage but shrink the expensive ones: 2 training iterations on
 #: 16 environments (tests/test_learning.py checks cpu_demo's learning), the baseline retargeting
-#: methods measured on 16 chunks (PhySINK still retargets every chunk), 1 s previews.
+#: methods measured on 4 chunks per source (PhySINK still retargets every chunk), 1 s previews.
 FAST = ["train.teacher.iterations=2", "train.student.iterations=2", "train.env.num_envs=16", "train.probe_envs=8",
-        "retarget.max_eval_chunks=16", "report.preview_seconds=1.0"]
+        "retarget.max_eval_chunks=4", "report.preview_seconds=1.0"]
 #: ... and half the synthetic dataset (2 clips of each kind, 16 in all; 2 of them held out).
 SYNTHETIC = ["sources.synthetic.generator.clips_per_kind=2"]
 
@@ -104,7 +104,10 @@ def test_repro_noop_and_incremental_rerun(repo):
     conf.write_text(conf.read_text().replace("root_jerk_max: 50.0", "root_jerk_max: 20.0"))
     run([sys.executable, "-m", "stages.compose", *FAST, *SYNTHETIC], repo)
     third = run(["dvc", "repro"], repo)
-    assert _ran(third) == {"curate@synthetic", "curation_summary", *RETARGET}  # and what uses them
+    # and what uses them; tracking_summary only when a success rate changed (DVC skips a stage
+    # whose inputs are byte-identical)
+    assert {"curate@synthetic", "curation_summary", *RETARGET} - {"tracking_summary"} <= _ran(third)
+    assert _ran(third) <= {"curate@synthetic", "curation_summary", *RETARGET}
     stricter = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
     assert stricter["rejections"]["root_jerk"] > metrics["rejections"]["root_jerk"]
     assert stricter["input_clips"] == metrics["input_clips"]
