@@ -12,20 +12,13 @@ import hydra
 from omegaconf import DictConfig
 
 from pipeline.curation.criteria import CRITERIA
-from pipeline.curation.planted import agreement_from_counts
+from pipeline.curation.planted import contact_validation
 from pipeline.io import schema
 from pipeline.io.parquet import read_table, shard_name, shard_paths, write_json, write_table
 from pipeline.io.tables import rejects_table
 from pipeline.parallel import executor
 from pipeline.curation.shards import curate_shard, curate_tasks
 from stages._common import HYDRA, fresh_dir, log, parallel_config, partition, require_source
-
-
-def contact_validation(counts: list[dict[str, int]]) -> dict[str, float | int | None]:
-    """Precision, recall and F1 of the planted labels against the joint-based reference
-    (:mod:`pipeline.curation.planted`) over every frame and region of the source's clips."""
-    return agreement_from_counts(*(sum(c.get(k, 0) for c in counts)
-                                   for k in ("true_positive", "false_positive", "false_negative")))
 
 
 @hydra.main(**HYDRA)

@@ -9,6 +9,8 @@ quality on this machine; they are never part of the tests.
   rollouts per second (:mod:`pipeline.bench.sim`);
 * ``scale``: the data stages on 100 hours of synthetic motion with 1 and 2 workers, peak memory,
   and the projection for the PHUMA dataset on 64 cores (:mod:`pipeline.bench.scale`);
+* ``profile``: one PhySINK Levenberg-Marquardt iteration's time by part (Pinocchio, banded
+  Cholesky, terms, assembly, loop) (:mod:`pipeline.bench.profile`);
 * ``dialect``: the CMU samples re-exported into another BVH dialect and read back through its
   plain map retarget as the originals do (:mod:`pipeline.bench.dialect`).
 """
@@ -20,9 +22,10 @@ import json
 import os
 import sys
 
-from pipeline.bench import curation, dialect, retarget, scale, sim
+from pipeline.bench import curation, dialect, profile, retarget, scale, sim
 
-BENCHMARKS = {"curation": curation, "retarget": retarget, "sim": sim, "scale": scale, "dialect": dialect}
+BENCHMARKS = {"curation": curation, "retarget": retarget, "sim": sim, "scale": scale, "dialect": dialect,
+              "profile": profile}
 
 
 def main(argv: list[str]) -> None:

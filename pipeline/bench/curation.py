@@ -41,6 +41,7 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
     """Child process: time ingest and curation of one source; report through ``queue``."""
     from pipeline.config import compose
     from pipeline.parallel import single_thread
+    from pipeline.curation.planted import contact_validation
     from pipeline.curation.shards import curate_shard, curate_tasks
     from pipeline.readers.shards import ingest_shard, ingest_tasks
 
@@ -79,6 +80,7 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
         "rejects": rejects, "repeats": totals["repeats"],
         "ingest_s": totals["ingest_s"] / totals["repeats"], "curate_s": totals["curate_s"] / totals["repeats"],
         "model_load_s": load_s, "peak_rss_mb": _rss_mb(), "rss_over_baseline_mb": _rss_mb() - baseline,
+        "contact_validation": contact_validation([r.contact_counts for r in cured]),
     })
 
 
@@ -160,7 +162,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         rows.append(row)
         print(f"{source:16s} {row['frames_out']:8d} frames  ingest {row['ingest_fps_out']:9.0f}/s  "
               f"curate {row['curate_fps_out']:9.0f}/s  total {row['fps_out_per_core']:9.0f} out/s "
-              f"({row['fps_in_per_core']:9.0f} in/s)  peak {row['peak_rss_mb']:6.0f} MB", flush=True)
+              f"({row['fps_in_per_core']:9.0f} in/s)  peak {row['peak_rss_mb']:6.0f} MB  "
+              f"contact F1 {row['contact_validation']['f1'] or float('nan'):.3f}", flush=True)
     result = {"benchmark": "curation", "machine": _machine(), "sources": rows}
     if args.workers:
         result["dask"] = _speedup(args.speedup_clips_per_kind, [int(w) for w in args.workers.split(",")])

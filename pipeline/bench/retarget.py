@@ -75,16 +75,28 @@ def _solve_all(rt, methods: list[str], posed: list, repeats: int) -> dict[str, t
     return {m: (rows[m], seconds[m]) for m in methods}
 
 
-def run(args: argparse.Namespace) -> dict[str, Any]:
+def posed_chunks(cfg: Any, config: Any, robot_name: str, chunks: list) -> tuple[Any, list]:
+    """A :class:`~pipeline.retarget.run.Retargeter` for ``robot_name`` and the chunks posed for
+    it ((joints, foot points), contacts, planted labels, fps), the body model fitted to the
+    robot when a chunk holds SMPL parameters."""
     from pipeline.config import build
-    from pipeline.parallel import single_thread
     from pipeline.retarget.body_fit import fit_anny
-    from pipeline.retarget.metrics import aggregate
-    from pipeline.retarget.run import RetargetConfig, Retargeter
+    from pipeline.retarget.run import Retargeter
     from pipeline.retarget.shape import robot_proportions
     from pipeline.retarget.shards import fitted_pose
     from pipeline.robots.config import RobotConfig
     from pipeline.robots.model import load_robot
+
+    robot = load_robot(build(RobotConfig, OmegaConf.to_container(cfg.robots[robot_name], resolve=True)))
+    fit = fit_anny(robot_proportions(robot)) if any(m.params is not None for _, m, _, _ in chunks) else None
+    return Retargeter(robot, config), [(fitted_pose(m, fit, None), c, p, m.fps) for _, m, c, p in chunks]
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    from pipeline.config import build
+    from pipeline.parallel import single_thread
+    from pipeline.retarget.metrics import aggregate
+    from pipeline.retarget.run import RetargetConfig
 
     single_thread()
     overrides = ["dataset=synthetic"] if args.synthetic else ["dataset=shared"]
@@ -101,10 +113,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                                         **QUALITY_GOALS}}
     started = time.perf_counter()
     for robot_name in args.robots.split(","):
-        robot = load_robot(build(RobotConfig, OmegaConf.to_container(cfg.robots[robot_name], resolve=True)))
-        fit = fit_anny(robot_proportions(robot)) if any(m.params is not None for _, m, _, _ in chunks) else None
-        rt = Retargeter(robot, config)
-        posed = [(fitted_pose(m, fit, None), c, p, m.fps) for _, m, c, p in chunks]
+        rt, posed = posed_chunks(cfg, config, robot_name, chunks)
         entry: dict[str, Any] = {}
         for method, (rows, seconds) in _solve_all(rt, methods, posed, args.repeats).items():
             figures = aggregate(rows)

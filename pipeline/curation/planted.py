@@ -80,3 +80,11 @@ def agreement_from_counts(true_positive: int, false_positive: int, false_negativ
     return {"precision": tp / (tp + fp) if tp + fp else None, "recall": tp / (tp + fn) if tp + fn else None,
             "f1": 2 * tp / (2 * tp + fp + fn) if tp + fp + fn else None,
             "true_positive": tp, "false_positive": fp, "false_negative": fn}
+
+
+def contact_validation(counts: list[dict[str, int]]) -> dict[str, float | int | None]:
+    """Precision, recall and F1 of the planted labels against the joint-based reference over
+    every frame and region of several shards' agreement counts (each a dict with
+    ``true_positive``, ``false_positive`` and ``false_negative``)."""
+    return agreement_from_counts(*(sum(c.get(k, 0) for c in counts)
+                                   for k in ("true_positive", "false_positive", "false_negative")))

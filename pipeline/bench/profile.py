@@ -1,0 +1,113 @@
+"""Benchmark ``profile``: where the time of one PhySINK Levenberg-Marquardt iteration goes.
+
+PhySINK (every term) on the kept chunks of the shared samples for one robot, each chunk solved
+once under :mod:`cProfile`, one thread. The profile's own time is grouped by the code that
+runs (:data:`GROUPS`): Pinocchio (its calls and the array code around them), the linear solves
+(the banded Cholesky through ``scipy.linalg``, the frame-wise batched solves), the objective
+terms (residuals and Jacobian blocks), the assembly of the banded normal equations, the
+Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the iterations
+(targets, metrics). numpy's time goes to the group of the code that called it.
+Milliseconds per iteration = milliseconds per chunk / iterations per chunk (frame-wise and
+banded iterations alike). cProfile's own overhead inflates the Python groups, so the split is
+a guide to where the time goes; ``retarget`` measures the speed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import pstats
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from omegaconf import OmegaConf
+
+from pipeline.bench.curation import _machine
+
+#: (group, path fragment, function name or "" for any) in order of precedence. Code that matches
+#: none (numpy's and the pipeline's helpers, such as rotations) counts for its callers.
+GROUPS = (
+    ("linear_solves", "scipy/linalg", ""),
+    ("linear_solves", "numpy/linalg/_linalg.py", "solve"),
+    ("linear_solves", "numpy/linalg/_linalg.py", "cholesky"),
+    ("terms", "pipeline/retarget/terms.py", ""),
+    ("assembly", "pipeline/retarget/normal_equations.py", ""),
+    ("assembly", "pipeline/retarget/banded.py", ""),
+    ("lm_loop", "pipeline/retarget/levenberg_marquardt.py", ""),
+    ("lm_loop", "pipeline/retarget/physink.py", ""),
+    ("pinocchio", "pipeline/robots/", ""),
+    ("per_chunk_targets_metrics", "pipeline/retarget/", ""),
+)
+
+
+def _own_group(function: tuple[str, int, str]) -> str | None:
+    """The group of a profiled function by its file (and name), ``None`` for code that counts
+    for its callers. Pinocchio's Boost.Python calls are not seen by cProfile: their time is the
+    own time of the Python that calls them (``pipeline/robots/``)."""
+    filename, _, name = function
+    return next((group for group, fragment, function_name in GROUPS
+                 if fragment in filename and function_name in ("", name)), None)
+
+
+def grouped_seconds(stats: pstats.Stats) -> dict[str, float]:
+    """Own time (s) per group; a C function's own time is shared among its callers by the time
+    spent in it from each, and goes to their groups (recursively for C callers)."""
+    table = stats.stats  # type: ignore[attr-defined]
+
+    def shares(function: tuple[str, int, str], seconds: float, depth: int = 0) -> dict[str, float]:
+        group = _own_group(function)
+        if group is not None:
+            return {group: seconds}
+        callers = table[function][4]
+        total = sum(c[2] for c in callers.values())
+        if depth > 12 or total <= 0.0:
+            return {"other": seconds}
+        out: dict[str, float] = {}
+        for caller, timing in callers.items():
+            for g, s in shares(caller, seconds * timing[2] / total, depth + 1).items():
+                out[g] = out.get(g, 0.0) + s
+        return out
+
+    seconds: dict[str, float] = {}
+    for function, (_, _, own, _, _) in table.items():
+        for group, s in shares(function, own).items():
+            seconds[group] = seconds.get(group, 0.0) + s
+    return seconds
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    from pipeline.bench.retarget import _curated_chunks, posed_chunks
+    from pipeline.config import build
+    from pipeline.parallel import single_thread
+    from pipeline.retarget.run import RetargetConfig
+
+    single_thread()
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg, chunks = _curated_chunks(["dataset=shared"], Path(tmp))
+    config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
+    rt, posed = posed_chunks(cfg, config, args.robot, chunks)
+    for (joints, feet), contacts, planted, fps in posed[:2]:  # warm caches and allocations
+        rt.run("physink", joints, feet, contacts, fps, planted)
+    profiler = cProfile.Profile()
+    iterations = 0
+    for (joints, feet), contacts, planted, fps in posed:
+        profiler.enable()
+        out = rt.run("physink", joints, feet, contacts, fps, planted)
+        profiler.disable()
+        iterations += out.iterations
+    seconds = grouped_seconds(pstats.Stats(profiler))
+    total = sum(seconds.values())
+    per_iteration = {g: 1e3 * s / iterations for g, s in sorted(seconds.items(), key=lambda kv: -kv[1])}
+    print(f"{args.robot}: {len(posed)} chunks, {iterations / len(posed):.1f} iterations per chunk, "
+          f"{1e3 * total / iterations:.2f} ms per iteration (profiled)")
+    for group, ms in per_iteration.items():
+        print(f"  {group:18s} {ms:7.2f} ms  {100 * ms * iterations / (1e3 * total):5.1f} %")
+    return {"benchmark": "profile", "machine": _machine(), "robot": args.robot, "chunks": len(posed),
+            "iterations": iterations, "ms_per_iteration": 1e3 * total / iterations,
+            "ms_per_iteration_by_group": per_iteration}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--robot", default="g1")
+    parser.add_argument("--json", type=Path, help="write the results here")
