@@ -48,10 +48,10 @@ $(VENV)/.installed: pyproject.toml
 caches: $(VENV)/.installed
 	python -m pipeline.caches
 
-# Two pytest workers (pytest-xdist, work stealing): the tests are independent, and the long ones
-# (whole pipelines, trainings) overlap with the short ones.
+# Two pytest workers (pytest-xdist): the tests are independent; the longest go first, one to each
+# worker, and the others follow one at a time to whichever worker is free (tests/conftest.py).
 test: setup caches
-	python -m pytest -n 2 --dist worksteal
+	python -m pytest -n 2 --dist load --maxschedchunk 1
 
 shared: setup
 	dvc exp run -S dataset=shared $(SETTINGS) $(T)

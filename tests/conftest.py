@@ -20,6 +20,26 @@ def pytest_report_header(config: pytest.Config) -> str:
     return f"shared data: {SHARED}"
 
 
+#: The longest tests (about 3.5, 3 and 1.5 minutes on 2 cores). ``make test`` runs two workers
+#: that take tests in collection order, two each at the start (``--dist load --maxschedchunk
+#: 1``): these go first, one to each worker, so that no worker is left with all of them.
+LONGEST = ("tests/test_dvc_pipeline.py::test_one_line_switch_to_the_real_samples",
+           "tests/test_dvc_pipeline.py::test_a_threshold_change_reruns_only_what_it_affects",
+           "tests/test_learning.py::test_the_teacher_learns_to_stand_with_the_robots_own_servos")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """The :data:`LONGEST` tests first, each followed by one short test (a worker's first two),
+    the others in their usual order."""
+    longest = [item for name in LONGEST for item in items if item.nodeid == name]
+    rest = [item for item in items if item not in longest]
+    order: list[pytest.Item] = []
+    for item in longest:
+        order += [item] + rest[:1]
+        rest = rest[1:]
+    items[:] = order + rest
+
+
 @pytest.fixture(scope="session")
 def motions_dir() -> Path:
     if not MOTIONS.is_dir():

@@ -15,8 +15,11 @@ import pandas as pd
 import pytest
 import yaml
 
-from pipeline.retarget.metrics import QUALITY_GOALS
+from pipeline.retarget.metrics import PLANTED_GOALS, QUALITY_GOALS
+from pipeline.config import compose
 from tests.chromium import crawl
+from stages.export import export_model
+from tests.test_exporters import read_back
 from tests.workspace import clone, demo_copy, ran_stages, run
 
 pytestmark = pytest.mark.slow
@@ -53,9 +56,11 @@ def test_the_demo_wrote_every_output(demo):
         assert compared == {entry["compared_chunks"]} and 0 < entry["compared_chunks"] <= synthetic["kept_chunks"]
         dataset = entry["dataset"]
         assert dataset["clips"] == synthetic["kept_chunks"] and dataset["failed_clips"] == 0, robot
-        for metric, goal in QUALITY_GOALS.items():
+        assert dataset["planted_pairs"] > 0
+        for metric, goal in {**QUALITY_GOALS, **PLANTED_GOALS}.items():
             assert dataset[metric] >= goal, (robot, metric, dataset[metric], goal)
-        assert dataset["planted_pairs"] > 0 and dataset["non_skating_planted"] >= 0.0
+    cfg = compose([])
+    exported = {robot: export_model(cfg, robot) for robot in params["robots"]}
     for robot in params["robots"]:  # every trainer format, every kept chunk, the model's joint order
         for fmt in params["export"]["formats"]:
             folder = repo / "data" / "synthetic" / "exports" / f"robot={robot}" / fmt
@@ -63,6 +68,9 @@ def test_the_demo_wrote_every_output(demo):
             assert manifest["robot"] == robot and not manifest["failed"], (robot, fmt)
             assert len(manifest["clips"]) == synthetic["kept_chunks"], (robot, fmt)
             assert all((folder / e["file"]).stat().st_size > 0 for e in manifest["clips"])
+            first = manifest["clips"][0]  # read back: the frames and joints the manifest names
+            back = read_back(fmt, folder / first["file"], exported[robot])
+            assert back["qpos"].shape == (first["frames"], 7 + len(manifest["joint_names"])), (robot, fmt)
     timing = json.loads((repo / "metrics" / "timing" / "retarget-g1.json").read_text())
     assert timing["methods"]["physink"]["frames_per_second_per_core"] > 0
     tracking = json.loads((repo / "metrics" / "tracking.json").read_text())

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import torch
 from omegaconf import OmegaConf
+from scipy.spatial.transform import Rotation
 
 from pipeline.config import build, compose
 from pipeline.curation.curate import CurationConfig, curate_clip
@@ -23,13 +24,9 @@ from pipeline.robots.layouts import convert_layout
 from pipeline.robots.model import load_robot
 from pipeline.rotations import matrix_to_quat, xyzw_to_wxyz
 from pipeline.simulation.kinematics import body_poses
+from stages.export import export_model
 
 FPS = 50.0
-
-
-def _model(cfg, name: str) -> ExportModel:
-    config = build(RobotConfig, OmegaConf.to_container(cfg.robots[name], resolve=True))
-    return ExportModel(name, config.mjcf, {r: config.points[p].link for r, p in config.feet.items()})
 
 
 @pytest.fixture(scope="module")
@@ -41,13 +38,16 @@ def setup(motions_dir, skeleton_maps):
     motions = [read_bvh_motion(motions_dir / "cmu_bvh" / "131_03.bvh", "131_03", options),
                read_joint_array_motion(motions_dir / "humanml3d" / "new_joints_012314.npy", "humanml3d",
                                        ReadOptions(skeleton_maps=skeleton_maps, skeleton_map="smpl22"))]
-    chunks = [c for m in motions for c in curate_clip(m, CurationConfig()).chunks if c.kept][:3]
-    assert len(chunks) == 3
+    kept = [[c for c in curate_clip(m, CurationConfig()).chunks if c.kept] for m in motions]
+    chunks = kept[0][:2] + kept[1][:1]  # two BVH chunks and a HumanML3D one
+    assert len(chunks) == 3 and len(kept[1]) > 0
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     clips = {}
     for name in ("g1_29dof", "g1"):
-        rt = Retargeter(load_robot(build(RobotConfig, cfg.robots[name])), config)
+        robot = load_robot(build(RobotConfig, cfg.robots[name]))
+        rt = Retargeter(robot, config)
         clips[name] = []
+        clips[f"{name} joint names"] = robot.joint_names  # the solver's (Pinocchio's) joint order
         for chunk in chunks:
             m = chunk.motion
             tr = rt.run("physink", m.joints.astype(np.float64), m.foot_points.astype(np.float64), chunk.labels,
@@ -85,14 +85,16 @@ def read_back(fmt: str, path: Path, model: ExportModel) -> dict:
         pos, quat = data["body_pos_w"].astype(np.float64), data["body_quat_w"].astype(np.float64)
         qpos = np.concatenate([pos[:, 0], quat[:, 0], data["joint_pos"]], axis=1)  # body 0 is the root
         return {"qpos": qpos, "body_pos": pos, "body_quat": quat, "fps": float(data["fps"][0]),
-                "lin_vel": data["body_lin_vel_w"]}
+                "lin_vel": data["body_lin_vel_w"], "ang_vel": data["body_ang_vel_w"], "joint_vel": data["joint_vel"]}
     if fmt == "holosoma":
         data = np.load(path)  # allow_pickle=False: names must be string arrays
         assert list(data["joint_names"]) == list(model.joint_names)
         assert list(data["body_names"]) == ["world", *model.body_names]
         assert data["joint_pos"].shape[1] == 7 + n and data["joint_vel"].shape[1] == 6 + n
         return {"qpos": data["joint_pos"].astype(np.float64), "body_pos": data["body_pos_w"][:, 1:].astype(np.float64),
-                "body_quat": data["body_quat_w"][:, 1:].astype(np.float64), "fps": float(data["fps"][0])}
+                "body_quat": data["body_quat_w"][:, 1:].astype(np.float64), "fps": float(data["fps"][0]),
+                "lin_vel": data["body_lin_vel_w"][:, 1:], "ang_vel": data["body_ang_vel_w"][:, 1:],
+                "joint_vel": data["joint_vel"][:, 6:]}
     if fmt == "beyondmimic":
         rows = np.loadtxt(path, delimiter=",", ndmin=2)  # no header: the first row is a frame
         assert rows.shape[1] == 7 + n
@@ -104,7 +106,9 @@ def read_back(fmt: str, path: Path, model: ExportModel) -> dict:
         contacts = data["rigid_body_contacts"].numpy()
         assert contacts.dtype == bool and contacts.shape == pos.shape[:2]
         qpos = np.concatenate([pos[:, 0], rot[:, 0], data["dof_pos"].numpy()], axis=1)
-        return {"qpos": qpos, "body_pos": pos, "body_quat": rot, "fps": float(data["fps"]), "contacts": contacts}
+        return {"qpos": qpos, "body_pos": pos, "body_quat": rot, "fps": float(data["fps"]), "contacts": contacts,
+                "lin_vel": data["rigid_body_vel"].numpy(), "ang_vel": data["rigid_body_ang_vel"].numpy(),
+                "joint_vel": data["dof_vel"].numpy()}
     if fmt == "gmr":
         data = _restricted_pickle(path.read_bytes())
         assert data["link_body_list"] == list(model.body_names)
@@ -118,7 +122,7 @@ def read_back(fmt: str, path: Path, model: ExportModel) -> dict:
 @pytest.mark.parametrize("fmt", sorted(FORMATS))
 def test_each_format_round_trips_to_the_robots_kinematics(setup, tmp_path, fmt):
     cfg, clips = setup
-    model = _model(cfg, "g1_29dof")
+    model = export_model(cfg, "g1_29dof")
     manifest = export_clips(clips["g1_29dof"], model, fmt, FPS, tmp_path)
     assert manifest["joint_names"] == list(model.joint_names) and len(model.joint_names) == 29
     assert manifest["body_names"][-30:] == list(model.body_names) and len(model.body_names) == 30
@@ -133,6 +137,15 @@ def test_each_format_round_trips_to_the_robots_kinematics(setup, tmp_path, fmt):
         assert len(back["qpos"]) == frames == entry["frames"] and back.get("fps", rate) == rate  # the rate asked for
         expected = model.states(clip, rate)
         assert np.abs(back["qpos"] - expected["qpos"]).max() < 1e-6
+        # independently of the writer's resampling: where an output frame falls on a solver frame,
+        # the file holds the solver's root pose and joint angles, matched by joint name
+        step = int(round(rate / np.gcd(int(rate), int(clip.fps))))
+        on = np.arange(0, frames, step)
+        solver = on * int(round(clip.fps)) // int(round(rate))
+        by_name = [list(clips["g1_29dof joint names"]).index(n) for n in model.joint_names]
+        assert len(on) >= 3 and np.abs(back["qpos"][on, :3] - clip.root_pos[solver]).max() < 1e-6
+        assert np.abs(np.abs(np.sum(back["qpos"][on, 3:7] * clip.root_quat[solver], -1)) - 1.0).max() < 1e-6
+        assert np.abs(back["qpos"][on, 7:] - clip.joints[solver][:, by_name]).max() < 1e-6
         pos, quat = body_poses(model.model, model.data, back["qpos"], model.bodies)  # FK from the file's motion
         assert np.abs(pos - expected["body_pos"]).max() < 1e-6
         if "body_pos" in back:  # the stored bodies: the model's order, the format's quaternion order
@@ -142,6 +155,13 @@ def test_each_format_round_trips_to_the_robots_kinematics(setup, tmp_path, fmt):
             assert np.abs(np.abs(np.sum(swapped * quat, axis=-1)) - 1.0).max() > 1e-2
         if "lin_vel" in back:  # velocities consistent with the positions (central differences)
             assert np.allclose(back["lin_vel"][1:-1], (pos[2:] - pos[:-2]) * rate / 2, atol=1e-4)
+            joint_pos = back["qpos"][:, 7:]
+            assert np.allclose(back["joint_vel"][1:-1], (joint_pos[2:] - joint_pos[:-2]) * rate / 2, atol=1e-4)
+            # angular velocity (world frame), by scipy: the rotation from frame t-1 to t+1 over two steps
+            rot = Rotation.from_quat(quat.reshape(-1, 4)[:, [1, 2, 3, 0]]).as_matrix().reshape(quat.shape[:2] + (3, 3))
+            turn = np.einsum("tbij,tbkj->tbik", rot[2:], rot[:-2]).reshape(-1, 3, 3)
+            omega = Rotation.from_matrix(turn).as_rotvec().reshape(pos[1:-1].shape) * rate / 2
+            assert np.allclose(back["ang_vel"][1:-1], omega, atol=1e-3)
         if "local" in back:
             root = np.einsum("tji,tbj->tbi", _rotations(back["qpos"]), pos - back["qpos"][:, None, :3])
             assert np.abs(back["local"] - root).max() < 1e-6
@@ -160,7 +180,7 @@ def test_the_23_dof_g1_exports_in_the_29_dof_layout(setup, tmp_path):
     """--as-robot: the 23-DoF G1's motion in the 29-DoF model, wrists held straight by name; the
     legs land where the 23-DoF model puts them."""
     cfg, clips = setup
-    g1, g29 = _model(cfg, "g1"), _model(cfg, "g1_29dof")
+    g1, g29 = export_model(cfg, "g1"), export_model(cfg, "g1_29dof")
     clip = clips["g1"][0]
     joints, dropped = convert_layout(clip.joints, g1.joint_names, g29.joint_names)
     assert dropped == ()
@@ -177,7 +197,7 @@ def test_the_23_dof_g1_exports_in_the_29_dof_layout(setup, tmp_path):
 
 def test_a_clip_that_cannot_be_written_is_listed_and_the_rest_are_written(setup, tmp_path):
     cfg, clips = setup
-    model = _model(cfg, "g1_29dof")
+    model = export_model(cfg, "g1_29dof")
     good, bad = clips["g1_29dof"][0], clips["g1"][1]  # the 23-DoF motion given to the 29-DoF model
     nan = MotionClip("nan", good.fps, good.root_pos.copy(), good.root_quat, good.joints, good.contacts, {})
     nan.root_pos[3, 2] = np.nan

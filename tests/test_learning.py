@@ -192,15 +192,15 @@ def test_library_holds_mujoco_kinematics_at_the_control_rate(config, library):
     assert np.allclose(library.body_lin_vel[frame], diff, atol=1e-9)
     table = clip_table(library)
     assert set(table.category) <= {"stationary", "angular", "vertical", "horizontal"}
-    assert (table.split[table.clip_source == "video"] == "test_source").all()
-    assert (table.split[table.clip_source == "synthetic"] != "test_source").all()
+    video, synthetic = table.clip_source == "video", table.clip_source == "synthetic"
+    assert video.sum() == 1 and synthetic.sum() == library.num_clips - 1
+    assert (table.split[video] == "test_source").all() and (table.split[synthetic] != "test_source").all()
     assert table.groupby("category").size().sum() == library.num_clips
     # every chunk of a clip falls on the same side of the split, and clips have several chunks
-    synthetic = table[table.clip_source == "synthetic"]
-    assert (synthetic.groupby("clip_id").size() >= 2).all()
+    assert (table[synthetic].groupby("clip_id").size() >= 2).all()
     assert (table.groupby(["clip_source", "clip_id"]).split.nunique() == 1).all()
     walk = table[table.clip_id.str.startswith("walk")]
-    assert (walk.category == "horizontal").all() and (walk.horizontal_speed > 0.4).all()
+    assert len(walk) > 0 and (walk.category == "horizontal").all() and (walk.horizontal_speed > 0.4).all()
 
 
 def test_library_round_trips_and_selects(tmp_path, library):
@@ -245,7 +245,10 @@ def test_evaluation_and_checkpoints(tmp_path, config, library):
     assert len(failed) > 0  # PD replay loses 15 cm tracking on these clips
     for _, row in failed.iterrows():
         assert 0 <= row.failure_step < row.evaluated_steps
-    assert (replay[replay.success].body_error_max < replay[replay.success].threshold_m).all()
+    # success: the error stays under the threshold to the clip's end (a lenient one, to succeed)
+    lenient = evaluate_clips(env, pd_replay, clips[:1], "body", (5.0,))
+    assert lenient.success.all() and (lenient.failure_step < 0).all() and (lenient.body_error_max < 5.0).all()
+    assert (lenient.evaluated_steps == lenient.clip_steps).all()  # played to the clip's end
     # a saved teacher checkpoint loads into a policy that acts like the trained runner's
     train_env = make_env(robot, training_clips(library, 1), train, num_envs=8)
     probe_env = make_env(robot, training_clips(library, 1), train, num_envs=4, auto_reset=False)
@@ -280,6 +283,9 @@ def test_the_teacher_learns_to_stand_with_the_robots_own_servos(config):
     probe_env = make_env(robot, library, own, num_envs=own.probe_envs, auto_reset=False)
     _, record, _ = train_policy("teacher", env, probe_env, replace(own.teacher, iterations=100), own.probe_seed)
     before, after = record["probe_before"], record["probe_after"]
+    # the task PD replay fails: before training (the teacher acts as PD replay) the probe loses
+    # track in well under the clip's length
+    assert before["mean_episode_length"] < 0.5 * probe_env.max_episode_length, record
     assert after["mean_episode_length"] >= 1.1 * before["mean_episode_length"], record
     assert after["mean_episode_return"] >= 1.1 * before["mean_episode_return"], record
 

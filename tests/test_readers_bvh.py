@@ -157,3 +157,31 @@ def test_unknown_joint_names_are_rejected_with_the_names(motions_dir, options, t
     with pytest.raises(InputError, match="unknown joint names") as err:
         read_bvh_motion(bad, "odd", options)
     assert err.value.path == str(bad) and "KneeOfTheLeftLeg" in err.value.problem
+
+
+def test_a_clip_exported_into_another_dialect_reads_and_retargets_like_the_original(motions_dir, options, tmp_path):
+    """pipeline.export.bvh writes a real CMU clip in the cmu_daz dialect (a root at the hip
+    joints, DAZ names, toes only as End Sites, a T-pose lead-in, centimetres, Y-up). Read back
+    through that dialect's plain map, chosen by its joint names, the checks move the pelvis up the
+    spine and cut the lead-in; the motion is the original's up to what the dialect cannot carry
+    (rigid bones, the toe base), and PhySINK on the G1 scores it within 1 point of the original on
+    every paper metric."""
+    from pipeline.bench.dialect import reexported, retarget_clips
+    from pipeline.config import compose
+
+    original = read_bvh_motion(motions_dir / "cmu_bvh" / "131_03.bvh", "131_03", options)
+    (back,) = reexported([original], options.skeleton_maps["cmu_daz"], tmp_path, options)
+    written = read_bvh(tmp_path / "131_03.bvh")
+    assert written.names[0] == "hip" and not any("toe" in n.lower() for n in written.names)
+    assert choose_skeleton_map(written.names, options.skeleton_maps, "auto", "bvh", "x").name == "cmu_daz"
+    severity = {f.check: f.severity for f in back.checks}
+    assert severity["pelvis"] == "calibrated" and severity["lead_in"] == "calibrated", severity
+    assert abs(back.num_frames - original.num_frames) <= 1
+    frames = min(back.num_frames, original.num_frames)
+    error = np.linalg.norm(back.joints[:frames] - original.joints[:frames], axis=-1)
+    assert np.median(error) < 0.01 and error.max() < 0.08  # metres
+    cfg = compose([])
+    theirs, ours = retarget_clips([original], "g1", cfg), retarget_clips([back], "g1", cfg)
+    assert theirs["clips"] > 0 and ours["clips"] > 0
+    for metric in ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetration", "non_skating"):
+        assert abs(ours[metric] - theirs[metric]) <= 1.0, (metric, theirs[metric], ours[metric])

@@ -44,6 +44,28 @@ def shell_commands(text: str) -> list[str]:
     return commands
 
 
+#: Commands written inline in the README's prose (a tool name first, in backquotes).
+INLINE = re.compile(r"`((?:\.venv/bin/)?(?:python|python3|dvc|pip) [^`]*)`")
+
+
+def inline_commands(text: str) -> list[str]:
+    """Inline commands outside the fenced blocks (those are :func:`shell_commands`)."""
+    return [m.group(1) for m in INLINE.finditer(FENCE.sub("", text + "\n"))]
+
+
+def inline_form(command: str) -> str | None:
+    """The check of an inline command: a benchmark's own ``--help`` (its options are then looked
+    up in it), otherwise the rule of a block command."""
+    words = shlex.split(command)
+    if words[:3] == [".venv/bin/python", "-m", "pipeline.bench"] and len(words) > 3:
+        return shlex.join([*words[:4], "--help"])
+    if words[:3] == [".venv/bin/pip", "install", "-e"] and len(words) == 4:  # an extra of ours
+        extras = re.fullmatch(r"\.\[(\w+)\]", words[3])
+        if extras and f"\n{extras.group(1)} = [" in (ROOT / "pyproject.toml").read_text():
+            return ".venv/bin/pip --version"
+    return dry_form(command)
+
+
 def python_snippets(text: str) -> list[str]:
     return [body for language, body in readme_blocks(text) if language == "python"]
 
@@ -136,3 +158,20 @@ def test_every_python_snippet_runs_on_the_demo_outputs(repo):
         path = Path(copy) / f"readme_snippet_{i}.py"
         path.write_text(code)
         run(f".venv/bin/python {path.name}", copy, env)
+
+
+def test_every_inline_command_runs_from_a_new_shell(repo):
+    """Commands in the prose (the benchmarks, one-off tools) name the virtualenv's python, since
+    a new shell has none on its PATH, and each is checked: a benchmark's options must be in its
+    ``--help``."""
+    copy, env = repo
+    commands = inline_commands((ROOT / "README.md").read_text())
+    assert sum("pipeline.bench" in c for c in commands) >= 6
+    bare = [c for c in commands if not c.startswith(".venv/bin/")]
+    assert bare == [], f"README commands a new shell cannot run (no virtualenv on its PATH): {bare}"
+    uncovered = [c for c in commands if inline_form(c) is None]
+    assert uncovered == [], f"README commands no rule checks (add one in tests/test_readme.py): {uncovered}"
+    for command in commands:
+        out = run(inline_form(command), copy, env)
+        options = [w.split("=")[0] for w in shlex.split(command) if w.startswith("--")]
+        assert all(o in out for o in options), (command, out[-2000:])

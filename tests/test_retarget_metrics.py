@@ -106,6 +106,13 @@ def test_contact_metrics_use_the_human_labels(robot):
     assert q.planted_pairs == 10 and np.isclose(q.non_floating_planted, 100 * 8 / 10)  # frames 0 and 9
     assert np.isclose(q.non_penetration_planted, 100.0) and np.isclose(q.non_skating_planted, 100.0)
     assert np.isclose(q.non_floating, 100 * 31 / 32)  # the headline still uses the solver's labels
+    # the independent labels catch sinking and sliding too: region 0 sinks 2 cm on frame 3 and
+    # slides 1 cm per frame from frame 7 (central differences: 0.15 m/s on frame 6, 0.3 after)
+    points[3, feet[0], 2] = -0.02
+    points[7:, feet[0], 0] += 0.01 * np.arange(1, 4)
+    q, _ = clip_quality(robot, targets, points, joints, root, planted)
+    assert np.isclose(q.non_penetration_planted, 100 * 9 / 10)
+    assert np.isclose(q.non_skating_planted, 100 * 6 / 10)  # frames 6-9 slide
 
 
 def test_aggregation_weights_frames_and_pairs():

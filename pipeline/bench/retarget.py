@@ -9,9 +9,11 @@ change). Frames per second per core = chunk frames / solver seconds (targets, so
 else; shape fitting and curation are not counted).
 
 Quality: the paper's metrics against the labels the solver used, and the same foot metrics on
-the independent planted labels (:mod:`pipeline.retarget.metrics`), aggregated over all chunks.
+the independent planted labels (:mod:`pipeline.retarget.metrics`), aggregated over all chunks
+and per source (``by_source``).
 Goals (issue 12): PhySINK at least ``SPEED_GOALS`` frames/s per core and at least
-``IK_RATIO_GOAL`` times mink's per-frame IK in the same run, with :data:`QUALITY_GOALS`.
+``IK_RATIO_GOAL`` times mink's per-frame IK in the same run, with :data:`QUALITY_GOALS` on the
+solver's labels and :data:`PLANTED_GOALS` on the independent ones.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ from typing import Any
 from omegaconf import OmegaConf
 
 from pipeline.bench.curation import _machine
-from pipeline.retarget.metrics import QUALITY_GOALS
+from pipeline.retarget.metrics import PLANTED_GOALS, QUALITY_GOALS
 
 SPEED_GOALS = {"g1": 2000.0, "h1_2": 1500.0, "g1_29dof": 2000.0}
 IK_RATIO_GOAL = 4.0
@@ -99,7 +101,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from pipeline.retarget.run import RetargetConfig
 
     single_thread()
-    overrides = ["dataset=synthetic"] if args.synthetic else ["dataset=shared"]
+    overrides = ["dataset=synthetic" if args.synthetic else "dataset=shared", *args.overrides]
     with tempfile.TemporaryDirectory() as tmp:
         cfg, chunks = _curated_chunks(overrides, Path(tmp))
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
@@ -107,10 +109,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     frames = sum(m.num_frames for _, m, _, _ in chunks)
     print(f"{len(chunks)} kept chunks, {frames} frames from {sorted({s for s, _, _, _ in chunks})}; "
           f"best of {args.repeats} per chunk")
-    result: dict[str, Any] = {"benchmark": "retarget", "machine": _machine(), "data": overrides[0],
+    result: dict[str, Any] = {"benchmark": "retarget", "machine": _machine(), "overrides": overrides,
                               "chunks": len(chunks), "frames": frames, "repeats": args.repeats, "robots": {},
                               "goals": {"frames_per_second_per_core": SPEED_GOALS, "ik_ratio": IK_RATIO_GOAL,
-                                        **QUALITY_GOALS}}
+                                        **QUALITY_GOALS, **PLANTED_GOALS}}
     started = time.perf_counter()
     for robot_name in args.robots.split(","):
         rt, posed = posed_chunks(cfg, config, robot_name, chunks)
@@ -118,6 +120,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         for method, (rows, seconds) in _solve_all(rt, methods, posed, args.repeats).items():
             figures = aggregate(rows)
             figures["frames_per_second_per_core"] = figures["frames"] / seconds
+            sources = [source for source, _, _, _ in chunks]
+            figures["by_source"] = {source: aggregate([r for r, s in zip(rows, sources) if s == source])
+                                    for source in sorted(set(sources))}
             entry[method] = figures
             print(f"{robot_name:8s} {method:24s} {figures['frames_per_second_per_core']:7.0f} frames/s  "
                   + "  ".join(f"{k.replace('non_', 'n')[:12]} {figures[k]:5.1f}" for k in QUALITY_GOALS)
@@ -125,7 +130,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                   + "  ".join(f"{figures[k]:5.1f}" for k in INDEPENDENT), flush=True)
         if "physink" in entry:
             physink = entry["physink"]
-            met = {metric: bool(physink[metric] >= goal) for metric, goal in QUALITY_GOALS.items()}
+            met = {metric: bool(physink[metric] >= goal) for metric, goal in {**QUALITY_GOALS, **PLANTED_GOALS}.items()}
             if robot_name in SPEED_GOALS:
                 met["frames_per_second_per_core"] = bool(physink["frames_per_second_per_core"] >= SPEED_GOALS[robot_name])
             if "ik" in entry:
@@ -146,3 +151,4 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--repeats", type=int, default=3, help="solves per chunk and method; the fastest counts")
     parser.add_argument("--methods", default="", help="comma-separated (default: retarget.evaluate)")
     parser.add_argument("--synthetic", action="store_true", help="the synthetic default data instead")
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides (e.g. retarget.methods.physink.skate=3000)")

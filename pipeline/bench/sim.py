@@ -84,9 +84,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     start = time.perf_counter()
     rows = evaluate_clips(env, pd_replay, held_out, "body", train.evaluation.thresholds)
     seconds = time.perf_counter() - start
-    result["evaluation"] = {"clips": len(rows), "rollouts_per_second": len(rows) / seconds,
-                            "policy_steps_per_second": float(rows.evaluated_steps.sum()) / seconds,
+    rollouts = rows.drop_duplicates("chunk_id")  # one row per clip and threshold; one rollout per clip
+    result["evaluation"] = {"clips": len(rollouts), "rollouts_per_second": len(rollouts) / seconds,
+                            "policy_steps_per_second": float(rollouts.evaluated_steps.sum()) / seconds,
                             "num_envs": train.evaluation.num_envs}
-    print(f"evaluation: {len(rows) / seconds:.2f} rollouts/s ({rows.evaluated_steps.sum() / seconds:.0f} steps/s, "
-          f"{len(rows)} clips; rollouts stop when every threshold has failed)")
+    print(f"evaluation: {len(rollouts) / seconds:.2f} rollouts/s ({rollouts.evaluated_steps.sum() / seconds:.0f} "
+          f"steps/s, {len(rollouts)} clips; rollouts stop when every threshold has failed)")
     return result

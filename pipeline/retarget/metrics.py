@@ -39,9 +39,11 @@ from pipeline.curation.planted import horizontal_speed
 from pipeline.retarget.targets import Targets
 from pipeline.robots.model import RobotModel
 
-#: What the dataset method must reach on every robot (issues 3 and 10), percent.
+#: What the dataset method must reach on every robot (issues 3 and 10), percent: the paper's
+#: metrics on the solver's contact labels, and the foot metrics on the independent planted labels.
 QUALITY_GOALS = {"motion_fidelity": 95.0, "joint_feasibility": 100.0, "non_floating": 99.9,
                  "non_penetration": 99.0, "non_skating": 95.0}
+PLANTED_GOALS = {"non_floating_planted": 99.0, "non_penetration_planted": 99.0, "non_skating_planted": 95.0}
 
 FIDELITY_POSITION_M = 0.10
 FIDELITY_ANGLE_DEG = 10.0
