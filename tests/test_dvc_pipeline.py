@@ -131,10 +131,12 @@ def _exp_show(repo, env) -> str:
 def test_one_line_switch_to_the_real_samples(demo, tmp_path_factory):
     """`make shared` (`dvc exp run -S dataset=shared`) runs the same stages over every sample in
     ../shared, in the profile's own data tree; the summaries and the motion library read exactly
-    its sources. Here with short settings and up to the motion library."""
+    its sources. Here with short settings, the G1 alone (the other robots' defaults deleted, as a
+    user would) and up to the motion library."""
     repo = clone(tmp_path_factory, demo[0], "shared")
     env = demo[1]
-    out = run(f'make shared S="{FAST}" T="curation_summary retarget_summary motion_library@g1"', repo, env)
+    g1_only = "~robot@robots.h1_2 ~robot@robots.g1_29dof"
+    out = run(f'make shared S="{FAST} {g1_only}" T="curation_summary retarget_summary motion_library@g1"', repo, env)
     sources = {"cmu_bvh", "cmu_asfamc", "phuma_smplx", "humanml3d", "holosoma_climb"}
     assert {f"ingest@{s}" for s in sources} <= ran_stages(out)
     metrics = json.loads((repo / "metrics" / "curation.json").read_text())
@@ -147,7 +149,7 @@ def test_one_line_switch_to_the_real_samples(demo, tmp_path_factory):
     assert sorted(p.name for p in (data / "curated").glob("source=*")) == sorted(f"source={s}" for s in sources)
     quality = json.loads((repo / "metrics" / "retarget_quality.json").read_text())
     kept = sum(s["kept_chunks"] for s in metrics.values())
-    assert {quality[r]["dataset"]["clips"] for r in quality} == {kept}
+    assert set(quality) == {"g1"} and quality["g1"]["dataset"]["clips"] == kept
     library = pd.read_parquet(data / "motion_clips" / "robot=g1")
     assert len(library) == kept and set(library.clip_source) == sources
     # the video-derived source has the catalog role `test`: a tracking test set, never trained on
