@@ -80,15 +80,21 @@ def main(argv: list[str]) -> list[dict]:
     fps = float(args.fps or cfg.export.fps)
     clips, source = clips_of(cfg, args.robot, args.where)
     model = export_model(cfg, args.as_robot or args.robot)
+    # joints go into the model's order by name, whatever order the table stores them in
     if args.as_robot:
         fill = dict(OmegaConf.to_container(cfg.export.fill)) if cfg.export.fill else {}
         fill = {k: v for k, v in fill.items() if k in model.joint_names and k not in source}
-        converted = []
-        for clip in clips:
-            joints, dropped = convert_layout(clip.joints, source, model.joint_names, fill)
-            converted.append(MotionClip(clip.clip_id, clip.fps, clip.root_pos, clip.root_quat, joints, clip.contacts,
-                                        {**clip.meta, "layout_from": args.robot, "dropped_joints": list(dropped)}))
-        clips = converted
+    elif set(source) != set(model.joint_names):
+        raise SystemExit(f"retargeted chunks of robot {args.robot} name joints {sorted(set(source) ^ set(model.joint_names))} "
+                         f"that {model.mjcf} does not have, or lack some of its joints")
+    else:
+        fill = {}
+    converted = []
+    for clip in clips:
+        joints, dropped = convert_layout(clip.joints, source, model.joint_names, fill)
+        meta = {**clip.meta, "layout_from": args.robot, "dropped_joints": list(dropped)} if args.as_robot else clip.meta
+        converted.append(MotionClip(clip.clip_id, clip.fps, clip.root_pos, clip.root_quat, joints, clip.contacts, meta))
+    clips = converted
     formats = list(cfg.export.formats) if args.format == "all" else [args.format]
     manifests, timing = [], {}
     for fmt in formats:

@@ -133,8 +133,10 @@ def test_each_format_round_trips_to_the_robots_kinematics(setup, tmp_path, fmt):
     for clip, entry in zip(clips["g1_29dof"], manifest["clips"]):
         back = read_back(fmt, tmp_path / entry["file"], model)
         rate = clip.fps if FORMATS[fmt].keeps_rate else FPS
-        frames = int(round((len(clip.joints) - 1) * rate / clip.fps)) + 1
-        assert len(back["qpos"]) == frames == entry["frames"] and back.get("fps", rate) == rate  # the rate asked for
+        frames = len(back["qpos"])  # every output time k / rate within the clip's span, no more
+        span = (len(clip.joints) - 1) / clip.fps
+        assert (frames - 1) / rate <= span + 1e-9 < frames / rate
+        assert frames == entry["frames"] and back.get("fps", rate) == rate  # the rate asked for
         expected = model.states(clip, rate)
         assert np.abs(back["qpos"] - expected["qpos"]).max() < 1e-6
         # independently of the writer's resampling: where an output frame falls on a solver frame,
@@ -206,3 +208,16 @@ def test_a_clip_that_cannot_be_written_is_listed_and_the_rest_are_written(setup,
     assert [f["clip_id"] for f in manifest["failed"]] == [bad.clip_id, "nan"]
     assert "23 joints for a model of 29" in manifest["failed"][0]["error"] and "non-finite" in manifest["failed"][1]["error"]
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["manifest.json", manifest["clips"][0]["file"]])
+
+
+def test_the_manifest_counts_the_frames_written(setup, tmp_path):
+    """32 frames at 30 Hz span 1.033 s: 52 frames at 50 Hz (0 to 1.02 s), which rounding the
+    frame ratio (51.67 -> 52, plus one) would miscount."""
+    cfg, clips = setup
+    model = export_model(cfg, "g1_29dof")
+    long = clips["g1_29dof"][0]
+    short = MotionClip("short", long.fps, long.root_pos[:32], long.root_quat[:32], long.joints[:32],
+                       long.contacts[:32], {})
+    manifest = export_clips([short], model, "mjlab", FPS, tmp_path)
+    back = read_back("mjlab", tmp_path / manifest["clips"][0]["file"], model)
+    assert len(back["qpos"]) == manifest["clips"][0]["frames"] == 52

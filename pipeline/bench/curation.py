@@ -10,27 +10,15 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing
-import platform
 import resource
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
+from pipeline.bench import machine
+
 import numpy as np
-
-
-def _machine() -> dict[str, Any]:
-    cpu = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"cpu": cpu, "logical_cores": multiprocessing.cpu_count(), "python": platform.python_version(),
-            "numpy": np.__version__, "platform": platform.platform()}
 
 
 def _rss_mb() -> float:
@@ -164,7 +152,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
               f"curate {row['curate_fps_out']:9.0f}/s  total {row['fps_out_per_core']:9.0f} out/s "
               f"({row['fps_in_per_core']:9.0f} in/s)  peak {row['peak_rss_mb']:6.0f} MB  "
               f"contact F1 {row['contact_validation']['f1'] or float('nan'):.3f}", flush=True)
-    result = {"benchmark": "curation", "machine": _machine(), "sources": rows}
+    result = {"benchmark": "curation", "machine": machine(), "sources": rows}
     if args.workers:
         result["dask"] = _speedup(args.speedup_clips_per_kind, [int(w) for w in args.workers.split(",")])
         d = result["dask"]

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from omegaconf import OmegaConf
 
-from pipeline.bench.curation import _machine
+from pipeline.bench import machine
 
 #: The figures compared (percentages).
 FIGURES = ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetration", "non_skating",
@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
     single_thread()
     result = compare(args.source, args.robots.split(","), args.clips)
-    result["benchmark"], result["machine"] = "dialect", _machine()
+    result["benchmark"], result["machine"] = "dialect", machine()
     print(f"{len(result['clips'])} clips of {result['source']} re-exported as {result['dialect']}; "
           f"calibrated: {', '.join(result['calibrations']) or 'nothing'}")
     for robot, entry in result["robots"].items():

@@ -23,7 +23,7 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from pipeline.bench.curation import _machine
+from pipeline.bench import machine
 
 #: (group, path fragment, function name or "" for any) in order of precedence. Code that matches
 #: none (numpy's and the pipeline's helpers, such as rotations) counts for its callers.
@@ -77,14 +77,14 @@ def grouped_seconds(stats: pstats.Stats) -> dict[str, float]:
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
-    from pipeline.bench.retarget import _curated_chunks, posed_chunks
+    from pipeline.bench.retarget import curated_chunks, posed_chunks
     from pipeline.config import build
     from pipeline.parallel import single_thread
     from pipeline.retarget.run import RetargetConfig
 
     single_thread()
     with tempfile.TemporaryDirectory() as tmp:
-        cfg, chunks = _curated_chunks(["dataset=shared"], Path(tmp))
+        cfg, chunks = curated_chunks(["dataset=shared"], Path(tmp))
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     rt, posed = posed_chunks(cfg, config, args.robot, chunks)
     for (joints, feet), contacts, planted, fps in posed[:2]:  # warm caches and allocations
@@ -103,7 +103,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
           f"{1e3 * total / iterations:.2f} ms per iteration (profiled)")
     for group, ms in per_iteration.items():
         print(f"  {group:18s} {ms:7.2f} ms  {100 * ms * iterations / (1e3 * total):5.1f} %")
-    return {"benchmark": "profile", "machine": _machine(), "robot": args.robot, "chunks": len(posed),
+    return {"benchmark": "profile", "machine": machine(), "robot": args.robot, "chunks": len(posed),
             "iterations": iterations, "ms_per_iteration": 1e3 * total / iterations,
             "ms_per_iteration_by_group": per_iteration}
 

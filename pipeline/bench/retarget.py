@@ -26,7 +26,7 @@ from typing import Any
 
 from omegaconf import OmegaConf
 
-from pipeline.bench.curation import _machine
+from pipeline.bench import machine
 from pipeline.retarget.metrics import PLANTED_GOALS, QUALITY_GOALS
 
 SPEED_GOALS = {"g1": 2000.0, "h1_2": 1500.0, "g1_29dof": 2000.0}
@@ -34,7 +34,7 @@ IK_RATIO_GOAL = 4.0
 INDEPENDENT = ("non_floating_planted", "non_penetration_planted", "non_skating_planted", "non_skating_all_contact")
 
 
-def _curated_chunks(overrides: list[str], tmp: Path):
+def curated_chunks(overrides: list[str], tmp: Path):
     """Kept chunks (source, motion, contact labels, independent planted labels) of every
     configured source, curated from scratch."""
     from pipeline.config import compose
@@ -103,13 +103,13 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     single_thread()
     overrides = ["dataset=synthetic" if args.synthetic else "dataset=shared", *args.overrides]
     with tempfile.TemporaryDirectory() as tmp:
-        cfg, chunks = _curated_chunks(overrides, Path(tmp))
+        cfg, chunks = curated_chunks(overrides, Path(tmp))
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     methods = args.methods.split(",") if args.methods else list(config.evaluate)
     frames = sum(m.num_frames for _, m, _, _ in chunks)
     print(f"{len(chunks)} kept chunks, {frames} frames from {sorted({s for s, _, _, _ in chunks})}; "
           f"best of {args.repeats} per chunk")
-    result: dict[str, Any] = {"benchmark": "retarget", "machine": _machine(), "overrides": overrides,
+    result: dict[str, Any] = {"benchmark": "retarget", "machine": machine(), "overrides": overrides,
                               "chunks": len(chunks), "frames": frames, "repeats": args.repeats, "robots": {},
                               "goals": {"frames_per_second_per_core": SPEED_GOALS, "ik_ratio": IK_RATIO_GOAL,
                                         **QUALITY_GOALS, **PLANTED_GOALS}}

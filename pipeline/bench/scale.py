@@ -27,7 +27,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-from pipeline.bench.curation import _machine
+from pipeline.bench import machine
 
 PHUMA = {"hours": 73.0, "clips": 76_000, "frames": 7_900_000}
 
@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
               for name in args.robots.split(",")}
     retarget_cfg = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     workers = [int(w) for w in args.workers.split(",")]
-    result: dict[str, Any] = {"benchmark": "scale", "machine": _machine(), "clips_per_kind": per_kind,
+    result: dict[str, Any] = {"benchmark": "scale", "machine": machine(), "clips_per_kind": per_kind,
                               "stages": {}, "phuma": PHUMA, "cores": args.cores}
     for n in workers:
         with tempfile.TemporaryDirectory() as tmp:

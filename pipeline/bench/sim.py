@@ -15,7 +15,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from pipeline.bench.curation import _machine
+from pipeline.bench import machine
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         raise SystemExit(f"{path} is missing: run `dvc repro` first (its motion_library stage builds it)")
     library = MotionLibrary.load(path)
     clips = training_clips(library, None)
-    result: dict[str, Any] = {"benchmark": "sim", "machine": _machine(), "robot": args.robot,
+    result: dict[str, Any] = {"benchmark": "sim", "machine": machine(), "robot": args.robot,
                               "backend": args.backend, "device": args.device, "config": train.name,
                               "library_clips": library.num_clips, "environment": {}}
     for n in args.num_envs:

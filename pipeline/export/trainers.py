@@ -52,6 +52,7 @@ import numpy as np
 
 from pipeline.io.parquet import atomic_write_bytes, write_json
 from pipeline.rotations import quat_to_matrix, wxyz_to_xyzw
+from pipeline.signal import output_times
 from pipeline.simulation.kinematics import all_bodies, reference_states
 from pipeline.skeleton import FOOT_REGIONS
 
@@ -99,6 +100,11 @@ def _resampled_contacts(contacts: np.ndarray, fps_in: float, frames: int, fps_ou
     """Labels at the output rate: each output frame takes the nearest input frame's."""
     index = np.clip(np.round(np.arange(frames) * fps_in / fps_out).astype(int), 0, len(contacts) - 1)
     return np.asarray(contacts, bool)[index]
+
+
+def _rate(fps: float) -> int | float:
+    """A rate as the trainers store it: an int when it is whole (50, not 50.0)."""
+    return int(fps) if float(fps).is_integer() else float(fps)
 
 
 def _npz(arrays: dict[str, np.ndarray]) -> bytes:
@@ -162,7 +168,7 @@ def write_protomotions(clip: MotionClip, model: ExportModel, fps: float, path: P
     states = model.states(clip, fps)
     t = lambda a: torch.from_numpy(np.ascontiguousarray(a, dtype=np.float32))  # noqa: E731
     record = {
-        "fps": int(fps) if float(fps).is_integer() else float(fps),
+        "fps": _rate(fps),
         "dof_pos": t(states["qpos"][:, 7:]), "dof_vel": t(states["qvel"][:, 6:]),
         "rigid_body_pos": t(states["body_pos"]), "rigid_body_rot": t(wxyz_to_xyzw(states["body_quat"])),
         "rigid_body_vel": t(states["body_lin_vel"]), "rigid_body_ang_vel": t(states["body_ang_vel"]),
@@ -183,7 +189,7 @@ def local_body_positions(states: dict[str, np.ndarray]) -> np.ndarray:
 
 def write_gmr(clip: MotionClip, model: ExportModel, fps: float, path: Path) -> Path:
     states = model.states(clip, fps)
-    record = {"fps": int(fps) if float(fps).is_integer() else float(fps), "root_pos": states["qpos"][:, :3].copy(),
+    record = {"fps": _rate(fps), "root_pos": states["qpos"][:, :3].copy(),
               "root_rot": wxyz_to_xyzw(states["qpos"][:, 3:7]), "dof_pos": states["qpos"][:, 7:].copy(),
               "local_body_pos": local_body_positions(states).astype(np.float32),
               "link_body_list": list(model.body_names)}
@@ -241,7 +247,7 @@ def export_clips(clips: list[MotionClip], model: ExportModel, fmt: str, fps: flo
             continue
         rate = clip.fps if spec.keeps_rate else fps
         entries.append({"file": path.name, "clip_id": clip.clip_id, "fps": rate,
-                        "frames": int(round((len(clip.joints) - 1) * rate / clip.fps)) + 1, **clip.meta})
+                        "frames": len(output_times(len(clip.joints), clip.fps, rate)), **clip.meta})
     if fmt == "protomotions":
         lines = ["motions:"] + [f"  - file: {json.dumps(e['file'])}\n    weight: 1.0" for e in entries]
         atomic_write_bytes(out_dir / "motions.yaml", ("\n".join(lines) + "\n").encode())

@@ -62,15 +62,11 @@ def reference_states(model, data, root_pos: np.ndarray, root_quat: np.ndarray, j
     pos = resample_positions(root_pos, fps_in, fps_out)
     quat = resample_quaternions(root_quat, fps_in, fps_out)
     q = resample_positions(joints, fps_in, fps_out)
-    frames = len(pos)
     qpos = np.concatenate([pos, quat, q], axis=1)
     body_pos, body_quat = body_poses(model, data, qpos, bodies)
-    step = np.full((frames, 1), 2.0)
-    step[0] = step[-1] = 1.0
 
-    def rate(x: np.ndarray) -> np.ndarray:
-        padded = np.concatenate([x[:1], x, x[-1:]], axis=0)
-        return (padded[2:] - padded[:-2]) * fps_out / step.reshape((-1,) + (1,) * (x.ndim - 1))
+    def rate(x: np.ndarray) -> np.ndarray:  # central differences, one-sided at the ends
+        return np.gradient(x, axis=0) * fps_out if len(x) > 1 else np.zeros_like(x)
 
     qvel = np.concatenate([rate(pos), angular_velocity(quat, fps_out, local=True), rate(q)], axis=1)
     return {"qpos": qpos, "qvel": qvel, "body_pos": body_pos, "body_quat": body_quat,
