@@ -19,7 +19,7 @@ methods:                   # physics terms added to the fidelity terms
   sink: {}
   sink_feasibility: {limits: true, feasibility_velocity: 1000.0}
   sink_feasibility_ground: {limits: true, feasibility_velocity: 1000.0, ground: 100.0}
-  physink: {limits: true, feasibility_velocity: 1000.0, ground: 100.0, skate: 1000.0, penetration: 100.0}
+  physink: {limits: true, twist: true, feasibility_velocity: 1000.0, ground: 100.0, skate: 2000.0, penetration: 100.0}
 
 solver:                    # Levenberg-Marquardt (pipeline.retarget.physink.SolverSettings)
   max_iterations: 8

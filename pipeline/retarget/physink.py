@@ -36,7 +36,8 @@ from pipeline.rotations import rotvec_to_matrix
 
 @dataclass(frozen=True)
 class Weights:
-    """Weights of the terms of :mod:`pipeline.retarget.terms` (``limits``: the joint box)."""
+    """Weights of the terms of :mod:`pipeline.retarget.terms` (``limits``: the joint box;
+    ``twist``: targets kept within the robot's foot twist, :mod:`pipeline.retarget.twist`)."""
 
     keypoint: float = 1.0
     posture: float = 0.0
@@ -50,6 +51,7 @@ class Weights:
     skate: float = 0.0
     penetration: float = 0.0
     limits: bool = False
+    twist: bool = False
 
 
 @dataclass(frozen=True)

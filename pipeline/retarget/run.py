@@ -24,6 +24,7 @@ from pipeline.retarget.ik import IkSettings, MinkIk, qpos_to_trajectory
 from pipeline.retarget.metrics import ClipQuality, FrameQuality, clip_quality
 from pipeline.retarget.physink import Problem, SolverSettings, Weights, solve
 from pipeline.retarget.trajectory import RobotTrajectory
+from pipeline.retarget.twist import pelvis_twist, twisted
 from pipeline.retarget.shape import RobotProportions, robot_proportions
 from pipeline.retarget.targets import Targets, make_targets
 from pipeline.robots.kinematics import Kinematics
@@ -101,11 +102,18 @@ class Retargeter:
             iterations = self.config.ik.iterations * targets.num_frames
             projection = 0.0
         else:
-            problem = Problem(self.robot, self.kin, targets, self.config.weights(method), self.config.solver)
+            weights = self.config.weights(method)
+            reachable = targets
+            if weights.twist:
+                reachable = twisted(self.robot, targets, pelvis_twist(
+                    targets.root_rot, targets.foot_points, targets.contacts, self.proportions.foot_yaw, fps))
+                start = self.start(reachable)
+            problem = Problem(self.robot, self.kin, reachable, weights, self.config.solver)
             trajectory, info = solve(problem, start)
             iterations, projection = info.iterations, info.speed_shift
         seconds = time.perf_counter() - clock
-        # every method is measured against the shape-adapted targets (IK solved unadapted ones)
+        # every method is measured against the shape-adapted targets (IK solved unadapted ones,
+        # PhySINK twist-limited ones)
         reference = targets if method != "ik" else self.targets(joints, foot_points, contacts, fps)
         points = self.kin.points(self.robot.configuration(trajectory.root_pos, trajectory.root_rot,
                                                           trajectory.joints))

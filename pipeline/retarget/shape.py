@@ -22,7 +22,11 @@ use their own lengths.
    only match its pelvis by crouching. The human pelvis is therefore placed at the robot's
    height above the human hips, along the human pelvis frame's up axis (:func:`place_pelvis`);
    the bones from the pelvis follow.
-4. **Ankle height**: a human ankle joint sits higher above its sole (8-9 cm, still 6 cm after
+4. **Foot twist**: how far each robot foot can turn about the vertical relative to its pelvis
+   (the yaw joints of the leg, such as a hip yaw, at their limits; :func:`foot_yaw_ranges`).
+   Humans turn a planted foot against the pelvis by up to ~45 degrees; the H1-2 allows 24
+   (the G1 155). :mod:`pipeline.retarget.twist` keeps the targets inside this range.
+5. **Ankle height**: a human ankle joint sits higher above its sole (8-9 cm, still 6 cm after
    scaling to a G1) than a robot's ankle keypoint above its sole points (3.5 cm on the G1).
    Matched as they are, the robot's sole would hover that difference above the ground wherever
    no contact term pulls it down (and the ground and keypoint terms fight where one does). The
@@ -70,11 +74,14 @@ BONE_GROUP: dict[str, str] = {
 class RobotProportions:
     """Lengths (m) of the scale groups on the robot's t-pose, its leg length, the height of its
     pelvis keypoint above the midpoint of its hip keypoints and that of its ankle keypoints
-    above their lowest sole point (m, the mean of both feet)."""
+    above their lowest sole point (m, the mean of both feet), and the yaw range of each foot's
+    heel-to-toe direction relative to the pelvis forward axis (rad, (2, 2): left, right x
+    lower, upper)."""
 
     lengths: dict[str, float]
     pelvis_height: float
     ankle_height: float
+    foot_yaw: np.ndarray
 
     @property
     def leg(self) -> float:
@@ -96,7 +103,32 @@ def robot_proportions(robot: RobotModel) -> RobotProportions:
     ankle_height = float(np.mean(ankles[:, 2] - feet[..., 2].min(axis=1)))
     hips = 0.5 * (points[robot_points["left_hip"]] + points[robot_points["right_hip"]])
     pelvis_height = float(points[robot_points["pelvis"], 2] - hips[2])
-    return RobotProportions(lengths, pelvis_height, ankle_height)
+    return RobotProportions(lengths, pelvis_height, ankle_height, foot_yaw_ranges(robot, kin, q))
+
+
+def foot_yaw_ranges(robot: RobotModel, kin: Kinematics, q: np.ndarray) -> np.ndarray:
+    """Yaw range (2, 2) (rad; left, right x lower, upper) of each foot's heel-to-toe direction
+    about the world vertical, relative to the root's forward axis, from configuration ``q`` (1,
+    nq) with the root upright: the leg joints that turn the foot about the vertical (yaw rate
+    of at least 0.7 rad per rad by the point Jacobians; a hip yaw is near 1, pitch and roll
+    joints near 0) are set to the bounds that turn it furthest each way, and the foot's yaw is
+    read by forward kinematics."""
+    points, jac = kin.points_and_jacobians(q)
+    out = np.empty((2, 2))
+    for side in range(2):
+        heel, toe = robot.foot_points[2 * side], robot.foot_points[2 * side + 1]
+        d = points[0, toe, :2] - points[0, heel, :2]
+        dd = jac[0, toe, :2, 6:] - jac[0, heel, :2, 6:]  # (2, n) over the joints
+        rate = (d[0] * dd[1] - d[1] * dd[0]) / max(float(d @ d), 1e-12)
+        yaw_joints = np.abs(rate) >= 0.7
+        for end, direction in enumerate((-1.0, 1.0)):
+            turned = q.copy()
+            bounds = np.where(direction * rate > 0, robot.upper, robot.lower)
+            turned[0, 7:][yaw_joints] = bounds[yaw_joints]
+            feet = kin.points(turned)[0]
+            heading = feet[toe, :2] - feet[heel, :2]
+            out[side, end] = np.arctan2(heading[1], heading[0])
+    return out
 
 
 def human_lengths(joints: np.ndarray) -> dict[str, float]:

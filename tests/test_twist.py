@@ -1,0 +1,102 @@
+"""The robot's foot twist range, and targets kept inside it (pipeline.retarget.twist)."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from pipeline.config import build, compose
+from pipeline.retarget.shape import robot_proportions
+from pipeline.retarget.targets import Targets
+from pipeline.retarget.twist import foot_yaws, pelvis_twist, twisted
+from pipeline.robots.config import RobotConfig
+from pipeline.robots.model import load_robot, mujoco_qpos
+from pipeline.skeleton import JOINT_INDEX as J
+
+
+@pytest.fixture(scope="module", params=["g1", "h1_2"])
+def robot(request):
+    return load_robot(build(RobotConfig, compose([]).robots[request.param]))
+
+
+def _yaw(rot: np.ndarray) -> np.ndarray:
+    return np.arctan2(rot[..., 1, 0], rot[..., 0, 0])
+
+
+def test_foot_yaw_range_is_where_mujoco_turns_the_foot_at_the_hip_yaw_limits(robot):
+    """Measured by Pinocchio Jacobians; checked by MuJoCo's forward kinematics with each hip
+    yaw joint at its bounds (the foot link's heading)."""
+    ranges = robot_proportions(robot).foot_yaw
+    mj = mujoco.MjModel.from_xml_path(str(robot.path))
+    data = mujoco.MjData(mj)
+    pose = robot.pose_vector(robot.config.t_pose)
+    for side, name in enumerate(("left", "right")):
+        hip = robot.joint_names.index(f"{name}_hip_yaw_joint")
+        foot = mj.body(robot.config.points[f"{name}_heel"].link).id
+        for end, bound in enumerate((robot.lower[hip], robot.upper[hip])):
+            joints = pose.copy()
+            joints[hip] = bound
+            q = robot.configuration(np.array([[0.0, 0.0, 1.0]]), np.eye(3)[None], joints[None])
+            data.qpos[:] = mujoco_qpos(q)[0]
+            mujoco.mj_kinematics(mj, data)
+            heading = _yaw(data.xmat[foot].reshape(3, 3))
+            assert ranges[side, end] == pytest.approx(heading, abs=1e-3)
+    expected = {"g1": 2.7, "h1_2": 0.43}[robot.name]  # the MJCFs' hip yaw ranges x 0.98
+    assert np.all(np.abs(ranges) < expected) and np.all(np.abs(ranges) > expected - 0.02)
+
+
+def _turning(frames=60, turn_deg=60.0):
+    """A person standing with both feet planted straight ahead while the pelvis turns from 0 to
+    ``turn_deg`` about the vertical (Z-up, metres)."""
+    yaw = np.radians(np.linspace(0.0, turn_deg, frames))
+    c, s = np.cos(yaw), np.sin(yaw)
+    rot = np.zeros((frames, 3, 3))
+    rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1], rot[:, 2, 2] = c, -s, s, c, 1.0
+    joints = np.zeros((frames, 22, 3))
+    joints[:, J["pelvis"]] = [0.0, 0.0, 0.9]
+    for name, y in (("left_hip", 0.1), ("right_hip", -0.1)):
+        joints[:, J[name]] = joints[:, J["pelvis"]] + np.einsum("tij,j->ti", rot, [0.0, y, -0.08])
+    feet = np.zeros((frames, 4, 3, 3))
+    for region, (x, y) in enumerate(((-0.05, 0.1), (0.15, 0.1), (-0.05, -0.1), (0.15, -0.1))):
+        feet[:, region, :, 0], feet[:, region, :, 1] = x, y
+    contacts = np.ones((frames, 4), bool)
+    return Targets(fps=30.0, joints=joints, foot_points=feet, contacts=contacts, keypoints=joints[:, :1],
+                   bones=np.zeros((frames, 0, 3)), root_rot=rot), yaw
+
+
+def test_the_pelvis_turns_back_into_the_feet_range_and_only_beyond_it():
+    targets, yaw = _turning()
+    limit = 0.42
+    ranges = np.array([[-limit, limit], [-limit, limit]])
+    delta = pelvis_twist(targets.root_rot, targets.foot_points, targets.contacts, ranges, fps=30.0, margin=0.0,
+                         smoothing_s=0.0)
+    relative = foot_yaws(targets.foot_points) - (yaw + delta)[:, None]
+    assert np.all(np.abs(relative) <= limit + 1e-9)
+    inside = yaw <= limit
+    assert np.all(delta[inside] == 0.0)  # nothing moves while the robot can follow
+    assert delta[-1] == pytest.approx(limit - yaw[-1])  # beyond, the smallest turn back
+    free = pelvis_twist(targets.root_rot, targets.foot_points, np.zeros_like(targets.contacts), ranges, fps=30.0)
+    assert np.all(free == 0.0)  # no planted foot, nothing to keep
+
+
+def test_twisting_moves_the_pelvis_frame_and_hips_only():
+    class Robot:  # the two index arrays twisted() reads
+        keypoint_smpl = np.array([J["pelvis"], J["left_hip"], J["right_hip"], J["left_knee"]])
+        bone_smpl = np.array([[J["pelvis"], J["left_hip"]], [J["left_hip"], J["left_knee"]]])
+
+    targets, yaw = _turning()
+    delta = np.full(len(yaw), -0.3)
+    out = twisted(Robot(), targets, delta)
+    assert np.allclose(_yaw(out.root_rot), yaw - 0.3)
+    pelvis = out.joints[:, J["pelvis"]]
+    assert np.allclose(pelvis, targets.joints[:, J["pelvis"]])
+    for hip in ("left_hip", "right_hip"):
+        before = targets.joints[:, J[hip]] - pelvis
+        after = out.joints[:, J[hip]] - pelvis
+        assert np.allclose(np.linalg.norm(after, axis=1), np.linalg.norm(before, axis=1))
+        assert np.allclose(after[:, 2], before[:, 2])
+        assert np.allclose(np.arctan2(after[:, 1], after[:, 0]) - np.arctan2(before[:, 1], before[:, 0]),
+                           -0.3)
+    untouched = [k for k in range(22) if k not in (J["left_hip"], J["right_hip"])]
+    assert np.array_equal(out.joints[:, untouched], targets.joints[:, untouched])
+    assert np.allclose(out.keypoints, out.joints[:, Robot.keypoint_smpl])
+    assert np.allclose(out.bones[:, 0], out.joints[:, J["left_hip"]] - pelvis)
