@@ -53,6 +53,9 @@ datasets:
     format: joint_array
     license: Apache-2.0 (holosoma-retargeting 0.1.0)
     read: {reader: joint_array, skeleton_map: holosoma_mocap, fps: 120}
+    # the person climbs boxes and stands on them most of each clip: the ground is the floor
+    # under them, not the majority level (pipeline/curation/ground.py)
+    curation: {ground_level: lowest}
 
   # ---------------------------------------------------------------- robots
   robot_g1:

@@ -59,6 +59,8 @@ catalog:
         reader: joint_array
         skeleton_map: holosoma_mocap
         fps: 120
+      curation:
+        ground_level: lowest
     robot_g1:
       description: Unitree G1, 23 DoF (wrist joints removed), MJCF with meshes.
       path: ../shared/robots/g1/custom.xml
@@ -301,6 +303,7 @@ curation:
     order: 4
     min_frames: 15
   ground_band: 0.025
+  ground_level: majority
   contact:
     band: 0.025
     min_score: 0.5
@@ -351,9 +354,10 @@ retarget:
       ground: 100.0
     physink:
       limits: true
+      twist: true
       feasibility_velocity: 1000.0
       ground: 100.0
-      skate: 1000.0
+      skate: 2000.0
       penetration: 100.0
   solver:
     max_iterations: 8

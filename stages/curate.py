@@ -29,7 +29,7 @@ def main(cfg: DictConfig) -> None:
     report_dir = fresh_dir(partition(cfg, "chunk_report", source))
     rejects_dir = fresh_dir(partition(cfg, "curate_rejects", source))
     stats_dir = partition(cfg, "curation_stats", source)
-    tasks = curate_tasks(cfg, inputs, curated_dir, report_dir)
+    tasks = curate_tasks(cfg, source, inputs, curated_dir, report_dir)
     with executor(parallel_config(cfg)) as run:
         results = run(curate_shard, tasks, f"curate {source}")
     rejects = [row for r in results for row in r.rejects]

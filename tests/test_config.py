@@ -31,3 +31,15 @@ def test_configs_build_the_library_dataclasses():
 def test_typos_in_config_fail_loudly():
     with pytest.raises(KeyError, match="root_jerk_mx"):
         build(CurationConfig, {"thresholds": {"root_jerk_mx": 40}})
+
+
+def test_a_source_s_own_curation_settings_override_the_defaults(tmp_path):
+    """holosoma's catalog entry sets the floor-under-platforms ground; the other sources keep
+    conf/curation."""
+    from pipeline.config import compose
+    from pipeline.curation.shards import curate_tasks
+
+    cfg = compose(["dataset=shared"])
+    level = {s: curate_tasks(cfg, s, [tmp_path / "in.parquet"], tmp_path, tmp_path)[0].config.ground_level
+             for s in ("holosoma_climb", "cmu_bvh")}
+    assert level == {"holosoma_climb": "lowest", "cmu_bvh": "majority"}

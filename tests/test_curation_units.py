@@ -46,6 +46,20 @@ def test_ground_estimate_follows_the_majority_level():
     assert abs(estimate_ground(_feet_at(heights))) < 1e-9
 
 
+def test_the_lowest_level_is_the_floor_under_platforms():
+    """A climb: 30% of frames on the floor (0.05), 50% on a box top (0.52), 10% on a higher
+    one (1.0), the rest moving between them. The majority is the box; ``lowest`` finds the
+    floor and ignores a few stray low frames (under 10% of the box's votes)."""
+    rng = np.random.default_rng(0)
+    heights = np.concatenate([0.05 + rng.normal(0, 0.003, 300), 0.52 + rng.normal(0, 0.003, 500),
+                              np.full(100, 1.0), rng.uniform(0.1, 0.45, 100), np.full(10, -0.2)])
+    feet = _feet_at(heights)
+    assert abs(estimate_ground(feet) - 0.52) < 0.003
+    assert abs(estimate_ground(feet, level="lowest") - 0.05) < 0.003
+    with pytest.raises(ValueError, match="ground level"):
+        estimate_ground(feet, level="highest")
+
+
 def test_contact_scores_and_labels():
     feet = np.zeros((6, 4, 22, 3))
     feet[0, 0, :, 2] = 0.0          # planted

@@ -5,6 +5,7 @@ filter:                    # zero-phase Butterworth low-pass at the clip rate (3
   order: 4
   min_frames: 15           # shorter clips are not filtered
 ground_band: 0.025         # majority-vote band (m)
+ground_level: majority     # or lowest: the floor under raised platforms (set per source; pipeline/curation/ground.py)
 contact:                   # pipeline/curation/contacts.py
   band: 0.025              # graded score: fraction of region points within +-band of the ground
   min_score: 0.5           # planted label: score >= min_score ...

@@ -23,3 +23,4 @@ sources:
     catalog: holosoma_climb
     path: ${catalog.datasets.holosoma_climb.path}
     read: ${catalog.datasets.holosoma_climb.read}
+    curation: ${catalog.datasets.holosoma_climb.curation}   # merged over conf/curation for this source

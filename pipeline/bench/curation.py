@@ -25,6 +25,21 @@ def _rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def _result(queue: Any, proc: Any, source: str) -> dict[str, Any]:
+    """The child's report, or an error naming the source if the child died without one."""
+    import queue as queues
+
+    while True:
+        try:
+            row = queue.get(timeout=1.0)
+            proc.join()
+            return row
+        except queues.Empty:
+            if not proc.is_alive():
+                raise RuntimeError(f"curation benchmark of source {source!r} failed (exit code {proc.exitcode}); "
+                                   "its traceback is above") from None
+
+
 def _run_source(overrides: list[str], source: str, min_seconds: float, queue: Any) -> None:
     """Child process: time ingest and curation of one source; report through ``queue``."""
     from pipeline.config import compose
@@ -52,7 +67,7 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
             start = time.perf_counter()
             ingested = [ingest_shard(t) for t in ingest_tasks(cfg, source, human, human.parent / "checks")]
             middle = time.perf_counter()
-            cured = [curate_shard(t) for t in curate_tasks(cfg, sorted(human.glob("part-*.parquet")),
+            cured = [curate_shard(t) for t in curate_tasks(cfg, source, sorted(human.glob("part-*.parquet")),
                                                           curated, report)]
             end = time.perf_counter()
             totals["ingest_s"] += middle - start
@@ -112,11 +127,11 @@ def _speedup(clips_per_kind: int, workers: list[int]) -> dict[str, Any]:
                 d.mkdir()
             warm = ingest_tasks(cfg, "synthetic", dirs["warm"], dirs["warm"] / "checks")[:n]
             run(ingest_shard, warm, "warm-up")
-            run(curate_shard, curate_tasks(cfg, [Path(t.out_path) for t in warm], dirs["warm_out"],
+            run(curate_shard, curate_tasks(cfg, "synthetic", [Path(t.out_path) for t in warm], dirs["warm_out"],
                                            dirs["warm_out"]), "warm-up")
             start = time.perf_counter()
             ingested = run(ingest_shard, ingest_tasks(cfg, "synthetic", dirs["human"], dirs["human"] / "checks"), "ingest")
-            run(curate_shard, curate_tasks(cfg, sorted(dirs["human"].glob("part-*.parquet")),
+            run(curate_shard, curate_tasks(cfg, "synthetic", sorted(dirs["human"].glob("part-*.parquet")),
                                            dirs["curated"], dirs["report"]), "curate")
             out[f"workers_{n}_s"] = time.perf_counter() - start
         out["frames"] = sum(r.frames for r in ingested)
@@ -140,8 +155,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         queue = ctx.Queue()
         proc = ctx.Process(target=_run_source, args=(overrides, source, args.min_seconds, queue))
         proc.start()
-        row = queue.get()
-        proc.join()
+        row = _result(queue, proc, source)
         work = row["ingest_s"] + row["curate_s"]
         row["fps_out_per_core"] = row["frames_out"] / work
         row["fps_in_per_core"] = row["frames_in"] / work

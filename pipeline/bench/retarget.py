@@ -52,7 +52,7 @@ def curated_chunks(overrides: list[str], tmp: Path):
             d.mkdir(parents=True)
         for task in ingest_tasks(cfg, source, dirs["human"], dirs["checks"]):
             ingest_shard(task)
-        for task in curate_tasks(cfg, sorted(dirs["human"].glob("part-*.parquet")), dirs["curated"], dirs["report"]):
+        for task in curate_tasks(cfg, source, sorted(dirs["human"].glob("part-*.parquet")), dirs["curated"], dirs["report"]):
             curate_shard(task)
             table = read_table(task.curated_path, schema.CURATED_CHUNK)
             chunks += [(source, m, c, p) for m, c, p in zip(table_to_motions(table, "chunk_id"),

@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             frames = sum(r.frames for r in ingested)
             result["input_hours"] = sum(r.seconds for r in ingested) / 3600
             result["input_clips"] = sum(r.clips for r in ingested)
-            curated, curate = _stage(curate_shard, curate_tasks(cfg, sorted(dirs["human"].glob("part-*.parquet")),
+            curated, curate = _stage(curate_shard, curate_tasks(cfg, "synthetic", sorted(dirs["human"].glob("part-*.parquet")),
                                                                 dirs["curated"], dirs["report"]), n, "curate")
             stages = [("ingest", ingest, frames), ("curate", curate, frames)]
             for name, robot in robots.items():

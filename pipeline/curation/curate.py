@@ -35,6 +35,7 @@ class ChunkingConfig:
 class CurationConfig:
     filter: FilterConfig = field(default_factory=FilterConfig)
     ground_band: float = 0.025
+    ground_level: str = "majority"
     contact: ContactConfig = field(default_factory=ContactConfig)
     chunking: ChunkingConfig = field(default_factory=ChunkingConfig)
     thresholds: Thresholds = field(default_factory=Thresholds)
@@ -93,7 +94,7 @@ def shift_to_ground(motion: HumanMotion, ground: float) -> HumanMotion:
 def curate_clip(motion: HumanMotion, cfg: CurationConfig, pose_fn: PoseFn | None = None) -> CuratedClip:
     """Filter, ground-align, label contacts, cut into chunks and test each chunk."""
     filtered = filter_motion(motion, cfg.filter, pose_fn)
-    ground = estimate_ground(filtered.foot_points, cfg.ground_band)
+    ground = estimate_ground(filtered.foot_points, cfg.ground_band, level=cfg.ground_level)
     aligned = shift_to_ground(filtered, ground)
     scores = contact_scores(aligned.foot_points, cfg.contact.band)
     labels = contact_labels(aligned.foot_points, aligned.fps, cfg.contact, motion.foot_points)

@@ -92,10 +92,12 @@ def curate_shard(task: CurateTask) -> CurateResult:
     )
 
 
-def curate_tasks(cfg: DictConfig, inputs: list[Path], curated_dir: Path,
+def curate_tasks(cfg: DictConfig, source: str, inputs: list[Path], curated_dir: Path,
                  report_dir: Path) -> list[CurateTask]:
-    """Work units of a source's curation: one per human-motion shard, shard for shard."""
-    config = build(CurationConfig, OmegaConf.to_container(cfg.curation, resolve=True))
+    """Work units of a source's curation: one per human-motion shard, shard for shard, with
+    the source's own ``curation`` settings (if any) merged over ``cfg.curation``."""
+    settings = OmegaConf.merge(cfg.curation, cfg.sources[source].get("curation") or {})
+    config = build(CurationConfig, OmegaConf.to_container(settings, resolve=True))
     return [CurateTask(shard=i, in_path=str(p), curated_path=str(curated_dir / shard_name(i)),
                        report_path=str(report_dir / shard_name(i)), config=config,
                        body_model_dir=cfg.body_model.model_dir)
