@@ -464,6 +464,21 @@ robots:
         - 0.142362
         - 0.0
         - -0.034586
+    orientations:
+      pelvis: pelvis
+      spine3: torso_link
+      left_hip: left_hip_yaw_link
+      left_knee: left_knee_link
+      left_ankle: left_ankle_roll_link
+      right_hip: right_hip_yaw_link
+      right_knee: right_knee_link
+      right_ankle: right_ankle_roll_link
+      left_shoulder: left_shoulder_yaw_link
+      left_elbow: left_elbow_link
+      left_wrist: left_wrist_yaw_link
+      right_shoulder: right_shoulder_yaw_link
+      right_elbow: right_elbow_link
+      right_wrist: right_wrist_yaw_link
     keypoints:
       pelvis: pelvis
       left_hip: left_hip
@@ -661,6 +676,21 @@ robots:
         - 0.1715
         - 0.0
         - -0.04433
+    orientations:
+      pelvis: pelvis
+      spine3: torso_link
+      left_hip: left_hip_roll_link
+      left_knee: left_knee_link
+      left_ankle: left_ankle_roll_link
+      right_hip: right_hip_roll_link
+      right_knee: right_knee_link
+      right_ankle: right_ankle_roll_link
+      left_shoulder: left_shoulder_yaw_link
+      left_elbow: left_elbow_roll_link
+      left_wrist: left_wrist_yaw_link
+      right_shoulder: right_shoulder_yaw_link
+      right_elbow: right_elbow_roll_link
+      right_wrist: right_wrist_yaw_link
     keypoints:
       pelvis: pelvis
       left_hip: left_hip
@@ -834,6 +864,21 @@ robots:
         - 0.142362
         - 0.0
         - -0.034586
+    orientations:
+      pelvis: pelvis
+      spine3: torso_link
+      left_hip: left_hip_yaw_link
+      left_knee: left_knee_link
+      left_ankle: left_ankle_roll_link
+      right_hip: right_hip_yaw_link
+      right_knee: right_knee_link
+      right_ankle: right_ankle_roll_link
+      left_shoulder: left_shoulder_yaw_link
+      left_elbow: left_elbow_link
+      left_wrist: left_wrist_yaw_link
+      right_shoulder: right_shoulder_yaw_link
+      right_elbow: right_elbow_link
+      right_wrist: right_wrist_yaw_link
     keypoints:
       pelvis: pelvis
       left_hip: left_hip

@@ -119,3 +119,7 @@ def test_smpl_chunks_are_reposed_with_the_fitted_body(motions_dir, setup, tmp_pa
     assert result.chunks == 2 and not result.rejects
     metrics = pd.read_parquet(tmp_path / "q.parquet")
     assert (metrics.joint_feasibility == 100.0).all() and (metrics.non_penetration >= 99.0).all()
+    # the per-link error against the body model's joint rotations (its forearm twists, which no
+    # keypoint sees, make it several times the bone angle)
+    link = metrics.link_orientation_error_deg
+    assert link.notna().all() and (link < 30.0).all() and (link > metrics.orientation_error_deg).all()

@@ -54,6 +54,23 @@ points:
   left_toe: {link: left_ankle_roll_link, offset: [0.142362, 0.0, -0.034586]}
   right_heel: {link: right_ankle_roll_link, offset: [-0.065841, 0.0, -0.034624]}
   right_toe: {link: right_ankle_roll_link, offset: [0.142362, 0.0, -0.034586]}
+# Links whose rotation is compared with the human's global joint rotations (SMPL-parameter
+# sources; pipeline/retarget/orientation.py): SMPL joint: the link that segment ends on.
+orientations:
+  pelvis: pelvis
+  spine3: torso_link
+  left_hip: left_hip_yaw_link
+  left_knee: left_knee_link
+  left_ankle: left_ankle_roll_link
+  right_hip: right_hip_yaw_link
+  right_knee: right_knee_link
+  right_ankle: right_ankle_roll_link
+  left_shoulder: left_shoulder_yaw_link
+  left_elbow: left_elbow_link
+  left_wrist: left_wrist_yaw_link
+  right_shoulder: right_shoulder_yaw_link
+  right_elbow: right_elbow_link
+  right_wrist: right_wrist_yaw_link
 keypoints:                                    # SMPL joint: robot point
   pelvis: pelvis
   left_hip: left_hip

@@ -87,11 +87,11 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         cfg, chunks = curated_chunks(["dataset=shared"], Path(tmp))
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     rt, posed = posed_chunks(cfg, config, args.robot, chunks)
-    for (joints, feet), contacts, planted, fps in posed[:2]:  # warm caches and allocations
+    for (joints, feet), contacts, planted, fps, _ in posed[:2]:  # warm caches and allocations
         rt.run("physink", joints, feet, contacts, fps, planted)
     profiler = cProfile.Profile()
     iterations = 0
-    for (joints, feet), contacts, planted, fps in posed:
+    for (joints, feet), contacts, planted, fps, _ in posed:
         profiler.enable()
         out = rt.run("physink", joints, feet, contacts, fps, planted)
         profiler.disable()

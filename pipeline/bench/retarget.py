@@ -66,11 +66,11 @@ def _solve_all(rt, methods: list[str], posed: list, repeats: int) -> dict[str, t
     ``repeats``), methods interleaved chunk by chunk."""
     rows: dict[str, list[dict]] = {m: [] for m in methods}
     seconds = dict.fromkeys(methods, 0.0)
-    for (joints, feet), contacts, planted, fps in posed:
+    for (joints, feet), contacts, planted, fps, rotations in posed:
         for method in methods:
             best = None
             for _ in range(repeats):
-                out = rt.run(method, joints, feet, contacts, fps, planted)
+                out = rt.run(method, joints, feet, contacts, fps, planted, rotations)
                 best = out.seconds if best is None else min(best, out.seconds)
             rows[method].append(out.quality.as_dict())
             seconds[method] += best
@@ -79,8 +79,8 @@ def _solve_all(rt, methods: list[str], posed: list, repeats: int) -> dict[str, t
 
 def posed_chunks(cfg: Any, config: Any, robot_name: str, chunks: list) -> tuple[Any, list]:
     """A :class:`~pipeline.retarget.run.Retargeter` for ``robot_name`` and the chunks posed for
-    it ((joints, foot points), contacts, planted labels, fps), the body model fitted to the
-    robot when a chunk holds SMPL parameters."""
+    it ((joints, foot points), contacts, planted labels, fps, global joint rotations or None),
+    the body model fitted to the robot when a chunk holds SMPL parameters."""
     from pipeline.config import build
     from pipeline.retarget.body_fit import fit_anny
     from pipeline.retarget.run import Retargeter
@@ -91,7 +91,7 @@ def posed_chunks(cfg: Any, config: Any, robot_name: str, chunks: list) -> tuple[
 
     robot = load_robot(build(RobotConfig, OmegaConf.to_container(cfg.robots[robot_name], resolve=True)))
     fit = fit_anny(robot_proportions(robot)) if any(m.params is not None for _, m, _, _ in chunks) else None
-    return Retargeter(robot, config), [(fitted_pose(m, fit, None), c, p, m.fps) for _, m, c, p in chunks]
+    return Retargeter(robot, config), [(fitted_pose(m, fit, None), c, p, m.fps, m.global_rot) for _, m, c, p in chunks]
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:

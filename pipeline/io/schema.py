@@ -23,7 +23,7 @@ CURATED_CHUNK_VERSION = 2
 CHUNK_REPORT_VERSION = 1
 REJECTS_VERSION = 1
 ROBOT_MOTION_VERSION = 1
-RETARGET_METRICS_VERSION = 3
+RETARGET_METRICS_VERSION = 4
 MOTION_CLIPS_VERSION = 1
 TRACKING_VERSION = 2
 TRAINING_CURVE_VERSION = 1
@@ -140,7 +140,7 @@ ROBOT_MOTION = _schema("robot_motion", ROBOT_MOTION_VERSION, [
 QUALITY = ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetration",
            "non_skating", "non_skating_all_contact", "non_floating_planted", "non_penetration_planted",
            "non_skating_planted", "mpjpe_cm", "mpjpe_root_relative_cm", "orientation_error_deg",
-           "joint_jerk", "root_jerk")
+           "link_orientation_error_deg", "joint_jerk", "root_jerk")
 
 RETARGET_METRICS = _schema("retarget_metrics", RETARGET_METRICS_VERSION, [
     pa.field("chunk_id", pa.string(), nullable=False),

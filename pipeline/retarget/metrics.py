@@ -25,6 +25,11 @@ Beside the headline, figures the solver did not optimise:
   computed from the human's joints alone (:mod:`pipeline.curation.planted`), with
   ``planted_pairs`` the (frame, region) pairs behind them.
 
+* ``link_orientation_error_deg`` (SMPL-parameter sources; NaN for others): the mean angle
+  between each configured robot link's rotation and the human's global joint rotation,
+  rest-aligned (:mod:`pipeline.retarget.orientation`); unlike the bone angle it sees a
+  segment's twist.
+
 Also: **MPJPE** (cm): mean keypoint error, global and root-relative (both sides minus their
 pelvis); **smoothness**: mean joint jerk |d^3 q / dt^3| (rad/s^3) and mean root jerk (m/s^3).
 """
@@ -69,6 +74,7 @@ class ClipQuality:
     mpjpe_cm: float
     mpjpe_root_relative_cm: float
     orientation_error_deg: float
+    link_orientation_error_deg: float
     joint_jerk: float
     root_jerk: float
 
@@ -147,11 +153,13 @@ def frame_quality(robot: RobotModel, targets: Targets, points: np.ndarray, joint
 
 
 def clip_quality(robot: RobotModel, targets: Targets, points: np.ndarray, joints: np.ndarray,
-                 root_pos: np.ndarray, planted: np.ndarray | None = None) -> tuple[ClipQuality, FrameQuality]:
+                 root_pos: np.ndarray, planted: np.ndarray | None = None,
+                 link_errors: np.ndarray | None = None) -> tuple[ClipQuality, FrameQuality]:
     """Quality of one retargeted chunk: robot ``points`` (T, P, 3) of its motion, joint angles
     (T, n) and root positions (T, 3); ``planted`` (T, 4): the independent planted labels (the
-    ``*_planted`` figures are NaN without them). Returns the clip's figures and the per-frame
-    series behind them."""
+    ``*_planted`` figures are NaN without them); ``link_errors`` (T, O): per-link orientation
+    errors in degrees (:func:`pipeline.retarget.orientation.link_orientation_errors`; NaN
+    without them). Returns the clip's figures and the per-frame series behind them."""
     fps = targets.fps
     frames, samples = frame_quality(robot, targets, points, joints, planted)
     err = samples["keypoint_error"]
@@ -177,6 +185,7 @@ def clip_quality(robot: RobotModel, targets: Targets, points: np.ndarray, joints
         planted_pairs=int(planted_z.size),
         mpjpe_cm=float(100.0 * err.mean()), mpjpe_root_relative_cm=float(100.0 * rel.mean()),
         orientation_error_deg=float(samples["angle"].mean()),
+        link_orientation_error_deg=float(np.mean(link_errors)) if link_errors is not None else float("nan"),
         joint_jerk=float(np.abs(q3).mean()) if q3.size else 0.0,
         root_jerk=float(np.linalg.norm(r3, axis=-1).mean()) if r3.size else 0.0,
     )
@@ -188,6 +197,7 @@ def clip_quality(robot: RobotModel, targets: Targets, points: np.ndarray, joints
 WEIGHTS = {
     "motion_fidelity": "frames", "joint_feasibility": "frames", "mpjpe_cm": "frames",
     "mpjpe_root_relative_cm": "frames", "orientation_error_deg": "frames", "joint_jerk": "frames",
+    "link_orientation_error_deg": "frames",
     "non_floating": "contact_pairs", "non_penetration": "contact_pairs",
     "non_skating_all_contact": "contact_pairs", "non_skating": "skating_pairs",
     "non_floating_planted": "planted_pairs", "non_penetration_planted": "planted_pairs",

@@ -22,6 +22,7 @@ import numpy as np
 from pipeline.config import build
 from pipeline.retarget.ik import IkSettings, MinkIk, qpos_to_trajectory
 from pipeline.retarget.metrics import ClipQuality, FrameQuality, clip_quality
+from pipeline.retarget.orientation import link_orientation_errors, rest_rotations
 from pipeline.retarget.physink import Problem, SolverSettings, Weights, solve
 from pipeline.retarget.trajectory import RobotTrajectory
 from pipeline.retarget.twist import pelvis_twist, twisted
@@ -29,7 +30,7 @@ from pipeline.retarget.shape import RobotProportions, robot_proportions
 from pipeline.retarget.targets import Targets, make_targets
 from pipeline.robots.kinematics import Kinematics
 from pipeline.robots.model import RobotModel
-from pipeline.rotations import matrix_to_quat
+from pipeline.rotations import matrix_to_quat, quat_to_matrix
 
 
 @dataclass(frozen=True)
@@ -73,6 +74,7 @@ class Retargeter:
         self.robot, self.config = robot, config
         self.kin = Kinematics(robot)
         self.proportions: RobotProportions = robot_proportions(robot)
+        self.rest_rotations = rest_rotations(robot, self.kin)
         self._ik: MinkIk | None = None
 
     def targets(self, joints: np.ndarray, foot_points: np.ndarray, contacts: np.ndarray,
@@ -88,9 +90,11 @@ class Retargeter:
         return RobotTrajectory(targets.keypoints[:, pelvis].copy(), targets.root_rot.copy(), joints)
 
     def run(self, method: str, joints: np.ndarray, foot_points: np.ndarray, contacts: np.ndarray,
-            fps: float, planted: np.ndarray | None = None) -> RetargetResult:
+            fps: float, planted: np.ndarray | None = None, global_rot: np.ndarray | None = None) -> RetargetResult:
         """Retarget one chunk (shape-adapted joints are computed here) with ``method``;
-        ``planted`` (T, 4): the independent planted labels its quality is also measured on."""
+        ``planted`` (T, 4): the independent planted labels its quality is also measured on;
+        ``global_rot`` (T, 22, 4) wxyz: the human's canonical global joint rotations (SMPL
+        sources), for the per-link orientation error."""
         clock = time.perf_counter()
         targets = self.targets(joints, foot_points, contacts, fps, uniform=method == "ik")
         start = self.start(targets)
@@ -115,8 +119,13 @@ class Retargeter:
         # every method is measured against the shape-adapted targets (IK solved unadapted ones,
         # PhySINK twist-limited ones)
         reference = targets if method != "ik" else self.targets(joints, foot_points, contacts, fps)
-        points = self.kin.points(self.robot.configuration(trajectory.root_pos, trajectory.root_rot,
-                                                          trajectory.joints))
+        configurations = self.robot.configuration(trajectory.root_pos, trajectory.root_rot, trajectory.joints)
+        points = self.kin.points(configurations)
+        links = None
+        if global_rot is not None and len(self.robot.orientation_joint):
+            links = link_orientation_errors(self.kin.joint_rotations(configurations, self.robot.orientation_joint),
+                                            self.rest_rotations,
+                                            quat_to_matrix(np.asarray(global_rot, np.float64)[:, self.robot.orientation_smpl]))
         quality, frames = clip_quality(self.robot, reference, points, trajectory.joints, trajectory.root_pos,
-                                       planted)
+                                       planted, links)
         return RetargetResult(method, trajectory, quality, frames, seconds, iterations, projection)

@@ -113,7 +113,7 @@ def retarget_shard(task: RetargetTask) -> RetargetShardResult:
         joints, feet = fitted_pose(motion, task.body_fit, task.body_model_dir)
 
         def run(method: str) -> RetargetResult:
-            result = rt.run(method, joints, feet, contacts[k], motion.fps, planted[k])
+            result = rt.run(method, joints, feet, contacts[k], motion.fps, planted[k], motion.global_rot)
             seconds[method] += result.seconds
             frames[method] += result.quality.frames
             return result

@@ -50,10 +50,11 @@ def pelvis_twist(root_rot: np.ndarray, foot_points: np.ndarray, contacts: np.nda
     in_contact = np.asarray(contacts, bool).reshape(frames, 2, 2).any(axis=2)
     low = np.where(in_contact, relative - (foot_yaw[:, 1] - margin), -np.inf).max(axis=1)
     high = np.where(in_contact, relative - (foot_yaw[:, 0] + margin), np.inf).min(axis=1)
-    delta = np.where(low <= high, np.clip(0.0, low, high), 0.5 * (low + high))
-    known = in_contact.any(axis=1)
+    known = in_contact.any(axis=1)  # where low and high are finite
     if not known.any():
         return np.zeros(frames)
+    low, high = np.where(known, low, 0.0), np.where(known, high, 0.0)
+    delta = np.where(low <= high, np.clip(0.0, low, high), 0.5 * (low + high))
     t = np.arange(frames)
     delta = np.interp(t, t[known], delta[known])
     width = max(1, int(round(smoothing_s * fps)) // 2 * 2 + 1)

@@ -58,4 +58,5 @@ class RobotConfig:
     default_pose: dict[str, float] = field(default_factory=dict)
     default_root_height: float = 0.8
     t_pose: dict[str, float] = field(default_factory=dict)
+    orientations: dict[str, str] = field(default_factory=dict)  # SMPL joint: the link its rotation is compared with
     actuation: ActuationConfig | None = None

@@ -55,6 +55,8 @@ class RobotModel:
     bone_points: np.ndarray  # (B, 2)
     bone_smpl: np.ndarray  # (B, 2)
     foot_points: np.ndarray  # (4,) in FOOT_REGIONS order
+    orientation_joint: np.ndarray  # (O,) Pinocchio joint of each compared link
+    orientation_smpl: np.ndarray  # (O,) the SMPL joint whose global rotation it is compared with
 
     @property
     def name(self) -> str:
@@ -128,6 +130,12 @@ def load_robot(config: RobotConfig) -> RobotModel:
             raise KeyError(f"robot {config.name}: {name!r} is not an SMPL joint")
         return JOINT_INDEX[name]
 
+    def link_joint(smpl_joint: str, link: str) -> int:
+        if not model.existFrame(link):
+            raise KeyError(f"robot {config.name}: orientation of {smpl_joint!r} names link {link!r}, "
+                           f"which is not in {path.name}")
+        return int(model.frames[model.getFrameId(link)].parentJoint)
+
     missing_feet = [r for r in FOOT_REGIONS if r not in config.feet]
     if missing_feet:
         raise KeyError(f"robot {config.name}: feet lack {missing_feet}")
@@ -140,6 +148,8 @@ def load_robot(config: RobotConfig) -> RobotModel:
         bone_points=np.array([[point(b[2]), point(b[3])] for b in config.bones]),
         bone_smpl=np.array([[smpl(b[0]), smpl(b[1])] for b in config.bones]),
         foot_points=np.array([point(config.feet[r]) for r in FOOT_REGIONS]),
+        orientation_joint=np.array([link_joint(j, link) for j, link in config.orientations.items()], dtype=int),
+        orientation_smpl=np.array([smpl(j) for j in config.orientations], dtype=int),
     )
 
 
