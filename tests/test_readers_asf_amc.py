@@ -35,3 +35,31 @@ def test_frame_count_matches_the_amc(motions_dir, options):
     frames = sum(1 for ln in path.read_text().splitlines() if ln.strip().isdigit())
     m = read_amc_motion(path, "02_03", options)
     assert m.num_frames == (frames - 1) // 4 + 1
+
+
+def test_a_point_in_a_bone_frame_lands_where_the_child_bone_starts(motions_dir, skeleton_maps):
+    """The toe given as the foot bone plus the foot's vector in its own axis frame (metres)
+    reproduces the toe bone's start of the plain map on a real CMU ASF/AMC trial."""
+    import dataclasses
+
+    import yaml
+
+    from pipeline.readers.asf_amc import read_asf
+    from pipeline.readers.options import ReadOptions
+    from pipeline.readers.positional import read_amc_motion
+    from pipeline.readers.skeleton_map import parse_skeleton_map
+    from tests.conftest import ROOT
+
+    path = motions_dir / "cmu_asfamc" / "02_01.amc"
+    skeleton = read_asf(motions_dir / "cmu_asfamc" / "02.asf")
+    data = yaml.safe_load((ROOT / "conf" / "skeletons" / "cmu_asf.yaml").read_text())
+    plain = skeleton_maps[data["name"]]
+    for side in ("l", "r"):
+        foot = skeleton.bones[f"{side}foot"]
+        vector = foot.axis.T @ (foot.direction * foot.length * skeleton.length_to_metres)
+        data["joints"][f"{'left' if side == 'l' else 'right'}_foot"] = {"joint": f"{side}foot",
+                                                                       "offset": [float(v) for v in vector]}
+    pointed = dataclasses.replace(parse_skeleton_map(data, "test"), name="pointed")
+    read = {m.name: read_amc_motion(path, "02_01", ReadOptions(skeleton_maps={m.name: m}, skeleton_map=m.name))
+            for m in (plain, pointed)}
+    assert np.allclose(read["pointed"].joints, read[plain.name].joints, atol=1e-5)

@@ -185,3 +185,38 @@ def test_a_clip_exported_into_another_dialect_reads_and_retargets_like_the_origi
     assert theirs["clips"] > 0 and ours["clips"] > 0
     for metric in ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetration", "non_skating"):
         assert abs(ours[metric] - theirs[metric]) <= 1.0, (metric, theirs[metric], ours[metric])
+
+
+def test_a_point_in_a_joint_frame_lands_where_the_child_joint_is(motions_dir, skeleton_maps):
+    """The toe given as the foot joint plus the toe joint's OFFSET (the file's units, the foot's
+    frame) reproduces the toe joint of the plain map on a real CMU file, to float precision."""
+    import dataclasses
+
+    from pipeline.readers.skeleton_map import parse_skeleton_map
+
+    path = motions_dir / "cmu_bvh" / "01_01.bvh"
+    plain = skeleton_maps["cmu_motionbuilder"]
+    parsed = read_bvh(path)
+    offsets = {j.name: j.offset for j in parsed.joints}
+    data = yaml.safe_load((ROOT / "conf" / "skeletons" / "cmu_motionbuilder.yaml").read_text())
+    for side in ("Left", "Right"):
+        data["joints"][f"{side.lower()}_foot"] = {"joint": f"{side}Foot",
+                                                 "offset": [float(v) for v in offsets[f"{side}ToeBase"]]}
+    pointed = parse_skeleton_map(data, "test")
+    assert pointed.source_joints == tuple(sorted(set(plain.source_joints) - {"LeftToeBase", "RightToeBase"}))
+    read = {name: read_bvh_motion(path, "01_01", ReadOptions(skeleton_maps={name: m}, skeleton_map=name))
+            for name, m in (("cmu_motionbuilder", plain), ("pointed", dataclasses.replace(pointed, name="pointed")))}
+    assert np.allclose(read["pointed"].joints, read["cmu_motionbuilder"].joints, atol=1e-5)
+
+
+def test_joint_arrays_refuse_points_in_joint_frames():
+    from pipeline.readers.skeleton_map import parse_skeleton_map
+
+    data = yaml.safe_load((ROOT / "conf" / "skeletons" / "smpl22.yaml").read_text())
+    data["joints"]["left_foot"] = {"joint": "left_ankle", "offset": [0.0, -0.05, 0.12]}
+    with pytest.raises(ValueError, match="joint-position arrays do not have"):
+        parse_skeleton_map(data, "smpl22-with-offset")
+    data["format"] = "bvh"
+    data["joints"]["left_foot"] = {"joint": "left_ankle", "offset": [0.0, 0.12]}
+    with pytest.raises(ValueError, match="three numbers"):
+        parse_skeleton_map(data, "short-offset")

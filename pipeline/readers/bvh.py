@@ -27,11 +27,13 @@ class BvhJoint:
 
 @dataclass(frozen=True)
 class SkeletalMotion:
-    """Joint positions (T, J, 3) of a skeleton, in source units and axes, with their names."""
+    """Joint positions (T, J, 3) of a skeleton, in source units and axes, with their names, and
+    (where the reader knows them) the world rotations (T, J, 3, 3) of the joints' frames."""
 
     names: tuple[str, ...]
     positions: np.ndarray
     fps: float
+    rotations: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -55,9 +57,10 @@ class BvhFile:
             while i >= 0 and i not in needed:
                 needed.add(i)
                 i = self.joints[i].parent
-        positions = forward_kinematics(self.joints, self.data, needed)
+        positions, rotations = forward_kinematics(self.joints, self.data, needed)
         keep = sorted(wanted)
-        return SkeletalMotion(tuple(self.joints[i].name for i in keep), positions[:, keep], self.fps)
+        return SkeletalMotion(tuple(self.joints[i].name for i in keep), positions[:, keep], self.fps,
+                              rotations[:, keep])
 
 
 _CHANNELS = {"xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation"}
@@ -176,12 +179,13 @@ def _parse_numbers(lines: list[str], path: str) -> np.ndarray:
         raise InputError(path, f"non-numeric motion data ({exc})") from exc
 
 
-def forward_kinematics(joints: list[BvhJoint], data: np.ndarray, needed: set[int]) -> np.ndarray:
-    """Global positions (T, J, 3) of the ``needed`` joints (their ancestors included) from
-    per-frame channel values (T, C), angles in degrees; other joints are left as NaN."""
+def forward_kinematics(joints: list[BvhJoint], data: np.ndarray, needed: set[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Global positions (T, J, 3) and frame rotations (T, J, 3, 3) of the ``needed`` joints
+    (their ancestors included) from per-frame channel values (T, C), angles in degrees (a
+    joint's children and End Site sit at offsets in its frame); other joints are left as NaN."""
     frames = data.shape[0]
     positions = np.full((frames, len(joints), 3), np.nan)
-    rotations = np.empty((frames, len(joints), 3, 3))
+    rotations = np.full((frames, len(joints), 3, 3), np.nan)
     starts = np.cumsum([0] + [len(j.channels) for j in joints])
     for j, joint in enumerate(joints):
         if j not in needed:
@@ -201,4 +205,4 @@ def forward_kinematics(joints: list[BvhJoint], data: np.ndarray, needed: set[int
             parent_r = rotations[:, joint.parent]
             positions[:, j] = positions[:, joint.parent] + np.einsum("tij,tj->ti", parent_r, local_t)
             rotations[:, j] = parent_r @ local_r if local_r is not None else parent_r
-    return positions
+    return positions, rotations

@@ -62,8 +62,8 @@ def read_bvh_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMoti
     chosen = choose_skeleton_map(parsed.names, options.skeleton_maps, options.skeleton_map, "bvh",
                                  str(path))
     motion = parsed.motion(set(chosen.source_joints))
-    return skeletal_to_motion(clip_id, str(path), motion.names, motion.positions,
-                              options.fps or motion.fps, chosen, options)
+    names, positions = chosen.with_points(motion.names, motion.positions, motion.rotations, str(path))
+    return skeletal_to_motion(clip_id, str(path), names, positions, options.fps or motion.fps, chosen, options)
 
 
 def read_amc_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMotion:
@@ -73,8 +73,9 @@ def read_amc_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMoti
     motion = read_amc(path, skeleton, options.fps or 120.0)
     chosen = choose_skeleton_map(motion.names, options.skeleton_maps, options.skeleton_map,
                                  "asf_amc", str(path))
-    return skeletal_to_motion(clip_id, str(path), motion.names, motion.positions, motion.fps,
-                              chosen, options, units_to_metres=1.0)
+    names, positions = chosen.with_points(motion.names, motion.positions, motion.rotations, str(path))
+    return skeletal_to_motion(clip_id, str(path), names, positions, motion.fps, chosen, options,
+                              units_to_metres=1.0)
 
 
 def read_joint_array_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMotion:

@@ -15,6 +15,7 @@ dropping a YAML file into a skeleton-map directory (``conf/skeletons/`` by defau
     joints:
       pelvis: Hips
       spine3: {Spine1: 0.5, Neck: 0.5}   # a point between two joints
+      left_foot: {joint: lFoot, offset: [0, -4, 12]}   # a point fixed in a joint's frame
       ...                                # all 22 SMPL joints
     hierarchy:                   # optional, BVH maps only: how pipeline.export.bvh writes this dialect
       Hips: {parent: null, at: pelvis}            # every joint: its parent and where it sits,
@@ -50,6 +51,17 @@ class HierarchyJoint:
 
 
 @dataclass(frozen=True)
+class OffsetPoint:
+    """A point fixed in a source joint's frame: ``offset`` (3,) in the units and axes of the
+    positions the reader computes (BVH: the file's units, in the joint's own frame; ASF/AMC:
+    metres, in the bone's ``axis`` frame). Only readers that know joint rotations (BVH,
+    ASF/AMC) can place it."""
+
+    joint: str
+    offset: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
 class SkeletonMap:
     name: str
     format: str
@@ -61,10 +73,13 @@ class SkeletonMap:
     joint_names: tuple[str, ...] | None = None
     fps: float | None = None
     hierarchy: tuple[HierarchyJoint, ...] = ()
+    points: dict[str, OffsetPoint] = field(default_factory=dict)  # by the name the mixes use
 
     @property
     def source_joints(self) -> tuple[str, ...]:
-        return tuple(sorted({s for mix in self.joints.values() for s in mix}))
+        """The file's joints the map needs (an offset point needs its joint)."""
+        return tuple(sorted({self.points[s].joint if s in self.points else s
+                             for mix in self.joints.values() for s in mix}))
 
     def mixing_matrix(self, names: Sequence[str]) -> np.ndarray:
         """Matrix W (22, J) with ``smpl_positions = W @ source_positions``."""
@@ -74,6 +89,20 @@ class SkeletonMap:
             for source, weight in self.joints[joint].items():
                 w[row, index[source]] += weight
         return w
+
+    def with_points(self, names: Sequence[str], positions: np.ndarray, rotations: np.ndarray | None,
+                    path: str) -> tuple[tuple[str, ...], np.ndarray]:
+        """``names`` and ``positions`` (T, J, 3) with the map's offset points appended, placed by
+        the joints' world rotations (T, J, 3, 3) (``None``: the reader has none)."""
+        if not self.points:
+            return tuple(names), positions
+        if rotations is None:
+            raise InputError(path, f"skeleton map {self.name!r} places {sorted(self.points)} by joint "
+                                   f"rotations, which this reader does not have")
+        index = {n: i for i, n in enumerate(names)}
+        extra = [positions[:, index[p.joint]] + rotations[:, index[p.joint]] @ np.asarray(p.offset)
+                 for p in self.points.values()]
+        return tuple(names) + tuple(self.points), np.concatenate([positions, np.stack(extra, axis=1)], axis=1)
 
 
 def _mix(spec: str | dict, origin: str, joint: str, known: tuple[str, ...] | None) -> dict[str, float]:
@@ -109,10 +138,25 @@ def parse_skeleton_map(data: dict, origin: str) -> SkeletonMap:
     unknown = sorted(set(data["joints"]) - set(SMPL_JOINTS))
     if unknown:
         raise ValueError(f"{origin}: {unknown} are not SMPL joints; expected {list(SMPL_JOINTS)}")
-    joints = {joint: _mix(spec, origin, joint, None) for joint, spec in data["joints"].items()}
+    points: dict[str, OffsetPoint] = {}
+    joints = {}
+    for joint, spec in data["joints"].items():
+        if isinstance(spec, dict) and "joint" in spec:
+            offset = spec.get("offset")
+            if not (isinstance(offset, (list, tuple)) and len(offset) == 3):
+                raise ValueError(f"{origin}: {joint} is a point in joint {spec['joint']!r}'s frame and needs "
+                                 f"an offset of three numbers, not {offset!r}")
+            name = f"{spec['joint']}@{joint}"
+            points[name] = OffsetPoint(str(spec["joint"]), tuple(float(v) for v in offset))  # type: ignore[arg-type]
+            joints[joint] = {name: 1.0}
+        else:
+            joints[joint] = _mix(spec, origin, joint, None)
     hierarchy = _hierarchy(data, origin)
-    used = tuple(sorted({s for mix in joints.values() for s in mix}))
+    used = tuple(sorted({points[s].joint if s in points else s for mix in joints.values() for s in mix}))
     names = tuple(data["joint_names"]) if data.get("joint_names") else None
+    if points and str(data["format"]) == "joint_array":
+        raise ValueError(f"{origin}: {sorted(points)} are offsets in joint frames, which joint-position "
+                         f"arrays do not have; give those joints as positions or mixes")
     if names is not None and not set(used) <= set(names):
         raise ValueError(f"{origin}: joints {sorted(set(used) - set(names))} not in joint_names")
     up = str(data.get("up_axis", "y")).lower()
@@ -129,6 +173,7 @@ def parse_skeleton_map(data: dict, origin: str) -> SkeletonMap:
         joint_names=names,
         fps=float(data["fps"]) if data.get("fps") is not None else None,
         hierarchy=hierarchy,
+        points=points,
     )
 
 
