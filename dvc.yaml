@@ -58,6 +58,7 @@ stages:
         - stages/_common.py
       params:
         - curation
+        - sources.${key}   # a source's own curation settings
         - body_model
       outs:
         - ${catalog.datasets.curated_chunks.path}/source=${key}

@@ -58,6 +58,21 @@ def test_the_lowest_level_is_the_floor_under_platforms():
     assert abs(estimate_ground(feet, level="lowest") - 0.05) < 0.003
     with pytest.raises(ValueError, match="ground level"):
         estimate_ground(feet, level="highest")
+    broad = np.concatenate([rng.uniform(0.03, 0.07, 300), 0.52 + rng.normal(0, 0.003, 500)])
+    assert abs(estimate_ground(_feet_at(broad), level="lowest") - 0.05) < 0.005  # a broad floor: its middle
+    assert abs(estimate_ground(feet, near=0.6) - 0.52) < 0.003  # re-grounding keeps the nearest level
+
+
+def test_a_misspelt_ground_level_is_refused_naming_the_source():
+    from omegaconf import OmegaConf
+
+    from pipeline.config import compose
+    from pipeline.curation.shards import curation_config
+
+    cfg = compose(["dataset=shared"])
+    OmegaConf.update(cfg, "sources.holosoma_climb.curation", {"ground_level": "lowst"}, force_add=True)
+    with pytest.raises(ValueError, match="holosoma_climb.*lowst"):
+        curation_config(cfg, "holosoma_climb")
 
 
 def test_contact_scores_and_labels():
@@ -185,3 +200,23 @@ def test_parameter_filter_treats_rotations_as_rotations():
     out = filter_params(params, 30.0, FilterConfig())
     err = np.linalg.norm(rotvec_to_matrix(out.body_pose[:, 0]) - quat_to_matrix(rotvec[:, 0]), axis=(1, 2))
     assert err[10:-10].max() < 1e-3
+
+
+def test_holosoma_s_floor_is_under_its_boxes(motions_dir, skeleton_maps):
+    """On the real climbing clips the majority level is a box top in three of five clips (0.43,
+    0.47 and 0.96 m above the floor); the lowest level is the floor in all five (within 5 cm of
+    the clip's lowest foot points)."""
+    from pipeline.curation.ground import lowest_points
+    from pipeline.readers.options import ReadOptions
+    from pipeline.readers.positional import read_joint_array_motion
+
+    options = ReadOptions(skeleton_maps=skeleton_maps, skeleton_map="holosoma_mocap", fps=120)
+    clips = sorted((motions_dir / "holosoma_climb").glob("*/*.npy"))
+    assert len(clips) == 5
+    raised = []
+    for path in clips:
+        feet = read_joint_array_motion(path, path.stem, options).foot_points
+        floor = estimate_ground(feet, level="lowest")
+        assert abs(floor - np.percentile(lowest_points(feet), 1)) < 0.05
+        raised.append(round(estimate_ground(feet) - floor, 2))
+    assert raised == pytest.approx([0.47, 0.96, 0.0, 0.43, 0.0], abs=0.02)  # seq_0 .. seq_4

@@ -60,3 +60,23 @@ def test_a_forearm_twist_shows_in_the_link_error(robot):
     others = [k for k, s in enumerate(robot.orientation_smpl) if not SMPL_JOINTS[s].startswith("left_")
               or SMPL_JOINTS[s] in ("left_hip", "left_knee", "left_ankle", "left_shoulder")]
     assert np.allclose(twisted[others], base[others], atol=1e-6)
+
+
+def test_a_bent_knee_matches_the_human_shin_turned_backwards(robot):
+    """Away from the rest pose: the robot's left knee flexed 0.5 rad (positive flexes on both
+    MJCFs) against a human whose left shin and foot turn 0.5 rad about the left axis (+Y): the
+    shin swings back (-X), as a flexing knee does. The sign is checked: the opposite turn is a
+    full rad off."""
+    robot, kin = robot
+    pose = robot.pose_vector(robot.config.t_pose)
+    pose[robot.joint_names.index("left_knee_joint")] += 0.5
+    names = [SMPL_JOINTS[s] for s in robot.orientation_smpl]
+    for angle, expected in ((0.5, 0.0), (-0.5, np.degrees(1.0))):
+        human = _arms_out_forearms_forward(robot)
+        for joint in ("left_knee", "left_ankle"):
+            human[names.index(joint)] = axis_rotation("y", np.array(angle))
+        errors = _errors(robot, kin, pose, human)
+        shin = errors[names.index("left_knee")]
+        assert shin == pytest.approx(expected, abs=1.0)
+        if angle > 0:
+            assert errors.max() < 6.0

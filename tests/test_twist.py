@@ -40,8 +40,10 @@ def test_foot_yaw_range_is_where_mujoco_turns_the_foot_at_the_hip_yaw_limits(rob
             mujoco.mj_kinematics(mj, data)
             heading = _yaw(data.xmat[foot].reshape(3, 3))
             assert ranges[side, end] == pytest.approx(heading, abs=1e-3)
-    expected = {"g1": 2.7, "h1_2": 0.43}[robot.name]  # the MJCFs' hip yaw ranges x 0.98
-    assert np.all(np.abs(ranges) < expected) and np.all(np.abs(ranges) > expected - 0.02)
+    hips = [robot.joint_names.index(f"{s}_hip_yaw_joint") for s in ("left", "right")]
+    span = np.stack([robot.lower[hips], robot.upper[hips]], axis=1)  # the MJCF ranges x 0.98
+    tilt = {"g1": 0.02, "h1_2": 1e-3}[robot.name]  # the G1's hip yaw axis leans ~10 degrees
+    assert np.all(np.abs(np.abs(ranges) - np.abs(span)) <= tilt)
 
 
 def _turning(frames=60, turn_deg=60.0):
@@ -100,3 +102,26 @@ def test_twisting_moves_the_pelvis_frame_and_hips_only():
     assert np.array_equal(out.joints[:, untouched], targets.joints[:, untouched])
     assert np.allclose(out.keypoints, out.joints[:, Robot.keypoint_smpl])
     assert np.allclose(out.bones[:, 0], out.joints[:, J["left_hip"]] - pelvis)
+
+
+def test_feet_turned_apart_beyond_the_range_get_the_middle_and_free_frames_interpolate():
+    """Left foot turned out 40 degrees and right foot in 40 degrees from the pelvis: no pelvis
+    heading serves both with +-24 degrees (the H1-2), so the middle one (0) is taken; with only
+    the left foot planted the pelvis turns 40 - 24 = 16 degrees towards it; frames with no
+    planted foot interpolate between their neighbours."""
+    targets, _ = _turning(frames=30, turn_deg=0.0)
+    feet = targets.foot_points.copy()
+    for foot, yaw in ((0, np.radians(40.0)), (1, np.radians(-40.0))):
+        heel, toe = feet[:, 2 * foot].mean(axis=1), feet[:, 2 * foot + 1].mean(axis=1)
+        length = np.linalg.norm(toe - heel, axis=-1)[:, None]
+        feet[:, 2 * foot + 1, :, :2] = (heel[:, :2] + length * [np.cos(yaw), np.sin(yaw)])[:, None]
+    contacts = np.ones((30, 4), bool)
+    contacts[10:20, 2:] = False  # right foot lifted
+    contacts[20:25] = False  # both lifted
+    limit = np.radians(24.0)
+    delta = pelvis_twist(targets.root_rot, feet, contacts, np.array([[-limit, limit], [-limit, limit]]), fps=30.0,
+                         margin=0.0, smoothing_s=0.0)
+    assert np.allclose(delta[:10], 0.0, atol=1e-9)
+    assert np.allclose(delta[10:20], np.radians(16.0), atol=1e-6)
+    assert np.allclose(delta[25:], 0.0, atol=1e-9)
+    assert np.all(np.diff(delta[19:26]) <= 1e-12) and delta[22] > 0.0  # interpolated back down

@@ -36,6 +36,12 @@ def _result(queue: Any, proc: Any, source: str) -> dict[str, Any]:
             return row
         except queues.Empty:
             if not proc.is_alive():
+                try:  # it may have reported just before it exited
+                    row = queue.get(timeout=1.0)
+                    proc.join()
+                    return row
+                except queues.Empty:
+                    pass
                 raise RuntimeError(f"curation benchmark of source {source!r} failed (exit code {proc.exitcode}); "
                                    "its traceback is above") from None
 

@@ -27,16 +27,18 @@ FIGURES = ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetrat
            "non_floating_planted", "non_penetration_planted", "non_skating_planted", "non_skating_all_contact")
 
 
-def retarget_clips(motions, robot_name: str, cfg) -> dict[str, float]:
-    """PhySINK's aggregate quality on ``motions`` (canonical clips) for one robot, curated here."""
+def retarget_clips(motions, robot_name: str, cfg, source: str) -> dict[str, float]:
+    """PhySINK's aggregate quality on ``motions`` (canonical clips of ``source``) for one robot,
+    curated here with the source's curation settings."""
     from pipeline.config import build
-    from pipeline.curation.curate import CurationConfig, curate_clip
+    from pipeline.curation.curate import curate_clip
+    from pipeline.curation.shards import curation_config
     from pipeline.retarget.metrics import aggregate
     from pipeline.retarget.run import RetargetConfig, Retargeter
     from pipeline.robots.config import RobotConfig
     from pipeline.robots.model import load_robot
 
-    curation = build(CurationConfig, OmegaConf.to_container(cfg.curation, resolve=True))
+    curation = curation_config(cfg, source)
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     robot = load_robot(build(RobotConfig, OmegaConf.to_container(cfg.robots[robot_name], resolve=True)))
     rt = Retargeter(robot, config)
@@ -83,7 +85,7 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
                               "calibrations": sorted({f"{f.check}: {f.severity}" for m in other for f in m.checks
                                                       if f.severity != "ok"}), "robots": {}}
     for robot in robots:
-        a, b = retarget_clips(original, robot, cfg), retarget_clips(other, robot, cfg)
+        a, b = retarget_clips(original, robot, cfg, source), retarget_clips(other, robot, cfg, source)
         result["robots"][robot] = {"original": {k: a[k] for k in FIGURES}, "reexported": {k: b[k] for k in FIGURES},
                                    "difference_points": {k: b[k] - a[k] for k in FIGURES},
                                    "chunks": [a["clips"], b["clips"]]}

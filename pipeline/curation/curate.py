@@ -15,7 +15,7 @@ from pipeline.curation.chunking import chunk_bounds
 from pipeline.curation.contacts import ContactConfig, contact_labels, contact_scores, touching
 from pipeline.curation.criteria import Thresholds, chunk_measures, frame_measures
 from pipeline.curation.filtering import FilterConfig, PoseFn, filter_motion
-from pipeline.curation.ground import estimate_ground
+from pipeline.curation.ground import LEVELS, estimate_ground
 from pipeline.curation.planted import PlantedConfig, planted_labels
 from pipeline.motion import HumanMotion
 
@@ -40,6 +40,10 @@ class CurationConfig:
     chunking: ChunkingConfig = field(default_factory=ChunkingConfig)
     thresholds: Thresholds = field(default_factory=Thresholds)
     planted: PlantedConfig = field(default_factory=PlantedConfig)
+
+    def __post_init__(self) -> None:
+        if self.ground_level not in LEVELS:
+            raise ValueError(f"curation.ground_level {self.ground_level!r}: expected one of {LEVELS}")
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ median of the candidates within ``band`` of the winner, re-centred until it stop
 
 **Clips on raised platforms** (``level="lowest"``, set per source in the catalog): where a
 person climbs boxes and stands on them for most of a clip (holosoma's climbing), the majority
-is a box top (0.47 and 0.96 m up in three of its five clips), and the clip's floor phases
+is a box top (0.43 to 0.96 m up in three of its five clips), and the clip's floor phases
 would sink below the estimate. There the winner is the lowest candidate with at least
 ``min_share`` (10%) of the most votes: the floor under the boxes. From the feet alone this
 cannot be told from a long sunk stretch (a penetration artifact, which the default keeps
@@ -34,8 +34,11 @@ LEVELS = ("majority", "lowest")
 
 
 def estimate_ground(foot_points: np.ndarray, band: float = 0.025, max_iterations: int = 10,
-                    level: str = "majority", min_share: float = 0.1) -> float:
-    """Ground height (m) of a clip from its foot points (T, R, K, 3), Z-up."""
+                    level: str = "majority", min_share: float = 0.1, near: float | None = None) -> float:
+    """Ground height (m) of a clip from its foot points (T, R, K, 3), Z-up. ``level``: the
+    majority's cluster, or the lowest cluster holding at least ``min_share`` of the most votes
+    (see the module docstring); ``near``: instead, the cluster so qualified whose peak is
+    nearest this height (re-grounding a chunk that is already grounded keeps its level)."""
     if level not in LEVELS:
         raise ValueError(f"ground level {level!r}: expected one of {LEVELS}")
     heights = np.sort(lowest_points(foot_points).astype(np.float64))
@@ -43,9 +46,14 @@ def estimate_ground(foot_points: np.ndarray, band: float = 0.025, max_iterations
         raise ValueError("no frames to estimate the ground from")
     votes = np.searchsorted(heights, heights + band, side="right") - np.searchsorted(
         heights, heights - band, side="left")
-    if level == "lowest":
-        first = int(np.argmax(votes >= min_share * votes.max()))  # heights are sorted
-        winners = heights[(votes == votes[first]) & (heights <= heights[first] + band)]
+    if level == "lowest" or near is not None:
+        qualified = votes >= min_share * votes.max()
+        if near is None:
+            seed = heights[int(np.argmax(qualified))]  # heights are sorted: the lowest
+        else:
+            seed = heights[qualified][int(np.argmin(np.abs(heights[qualified] - near)))]
+        cluster = np.abs(heights - seed) <= 2.0 * band
+        winners = heights[cluster & (votes == votes[cluster].max())]  # that cluster's peak
     else:
         winners = heights[votes == votes.max()]
     estimate = float(np.median(winners))

@@ -92,12 +92,20 @@ def curate_shard(task: CurateTask) -> CurateResult:
     )
 
 
+def curation_config(cfg: DictConfig, source: str) -> CurationConfig:
+    """``cfg.curation`` with the source's own ``curation`` settings (if any) merged over it."""
+    settings = OmegaConf.merge(cfg.curation, cfg.sources[source].get("curation") or {})
+    try:
+        return build(CurationConfig, OmegaConf.to_container(settings, resolve=True))
+    except ValueError as exc:
+        raise ValueError(f"source {source!r}: {exc}") from exc
+
+
 def curate_tasks(cfg: DictConfig, source: str, inputs: list[Path], curated_dir: Path,
                  report_dir: Path) -> list[CurateTask]:
     """Work units of a source's curation: one per human-motion shard, shard for shard, with
     the source's own ``curation`` settings (if any) merged over ``cfg.curation``."""
-    settings = OmegaConf.merge(cfg.curation, cfg.sources[source].get("curation") or {})
-    config = build(CurationConfig, OmegaConf.to_container(settings, resolve=True))
+    config = curation_config(cfg, source)
     return [CurateTask(shard=i, in_path=str(p), curated_path=str(curated_dir / shard_name(i)),
                        report_path=str(report_dir / shard_name(i)), config=config,
                        body_model_dir=cfg.body_model.model_dir)

@@ -59,13 +59,20 @@ def rest_rotations(robot: RobotModel, kin: Kinematics) -> np.ndarray:
                             robot.pose_vector(robot.config.t_pose)[None])
     links = kin.joint_rotations(q, robot.orientation_joint)[0]
     points = kin.points(q)[0]
-    bone_of = {SMPL_JOINTS[h0]: (r0, r1) for (h0, _), (r0, r1) in zip(robot.bone_smpl, robot.bone_points)}
+    compared = {SMPL_JOINTS[s] for s in robot.orientation_smpl}
     corrections: dict[str, np.ndarray] = {}
     for joint, direction in REST_DIRECTIONS.items():
-        if joint in bone_of:
-            a, b = bone_of[joint]
-            bone = points[b] - points[a]
-            corrections[joint] = _aligning(bone / np.linalg.norm(bone), np.asarray(direction))
+        if joint not in compared and not any(_INHERITS.get(c) == joint for c in compared):
+            continue
+        bones = [k for k, (h0, h1) in enumerate(robot.bone_smpl) if SMPL_JOINTS[h0] == joint
+                 and SMPL_JOINTS[h1] in ("left_knee", "right_knee", "left_ankle", "right_ankle", "left_elbow",
+                                         "right_elbow", "left_wrist", "right_wrist")]
+        if len(bones) != 1:
+            raise KeyError(f"robot {robot.name}: the orientation of {joint!r} needs exactly one configured bone "
+                           f"from it down its limb, found {len(bones)}")
+        a, b = robot.bone_points[bones[0]]
+        bone = points[b] - points[a]
+        corrections[joint] = _aligning(bone / np.linalg.norm(bone), np.asarray(direction))
     out = np.empty_like(links)
     for k, smpl in enumerate(robot.orientation_smpl):
         name = SMPL_JOINTS[smpl]

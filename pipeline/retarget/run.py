@@ -116,8 +116,8 @@ class Retargeter:
             trajectory, info = solve(problem, start)
             iterations, projection = info.iterations, info.speed_shift
         seconds = time.perf_counter() - clock
-        # every method is measured against the shape-adapted targets (IK solved unadapted ones,
-        # PhySINK twist-limited ones)
+        # every method is measured against the shape-adapted targets, untouched (IK solved
+        # unadapted ones, PhySINK twist-limited ones)
         reference = targets if method != "ik" else self.targets(joints, foot_points, contacts, fps)
         configurations = self.robot.configuration(trajectory.root_pos, trajectory.root_rot, trajectory.joints)
         points = self.kin.points(configurations)

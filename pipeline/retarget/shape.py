@@ -109,7 +109,7 @@ def robot_proportions(robot: RobotModel) -> RobotProportions:
 def foot_yaw_ranges(robot: RobotModel, kin: Kinematics, q: np.ndarray) -> np.ndarray:
     """Yaw range (2, 2) (rad; left, right x lower, upper) of each foot's heel-to-toe direction
     about the world vertical, relative to the root's forward axis, from configuration ``q`` (1,
-    nq) with the root upright: the leg joints that turn the foot about the vertical (yaw rate
+    nq) with the root upright and facing +X: the leg joints that turn the foot about the vertical (yaw rate
     of at least 0.7 rad per rad by the point Jacobians; a hip yaw is near 1, pitch and roll
     joints near 0) are set to the bounds that turn it furthest each way, and the foot's yaw is
     read by forward kinematics."""

@@ -43,9 +43,11 @@ def pelvis_twist(root_rot: np.ndarray, foot_points: np.ndarray, contacts: np.nda
     turned against it by no more than ``foot_yaw`` (2, 2) less ``margin`` allows. Per frame
     the smallest correction inside the feet's common interval (its middle where two feet
     allow none); frames without contact interpolate between their neighbours; then a moving
-    average over ``smoothing_s`` seconds. ``root_rot`` (T, 3, 3): pelvis frames (x forward)."""
+    average over ``smoothing_s`` seconds. ``root_rot`` (T, 3, 3): pelvis frames (columns
+    forward, left, up); the pelvis heading is read from its left axis (the hip line), which
+    stays horizontal when the person bends forward."""
     frames = len(root_rot)
-    pelvis = np.arctan2(root_rot[:, 1, 0], root_rot[:, 0, 0])
+    pelvis = np.arctan2(-root_rot[:, 0, 1], root_rot[:, 1, 1])  # from the hip line: sound when bent over
     relative = _wrap(foot_yaws(foot_points) - pelvis[:, None])  # (T, 2)
     in_contact = np.asarray(contacts, bool).reshape(frames, 2, 2).any(axis=2)
     low = np.where(in_contact, relative - (foot_yaw[:, 1] - margin), -np.inf).max(axis=1)

@@ -55,7 +55,8 @@ class Kinematics:
         return self._positions(self._placements(q))
 
     def joint_rotations(self, q: np.ndarray, joints: np.ndarray) -> np.ndarray:
-        """World rotations (T, len(joints), 3, 3) of the frames of Pinocchio ``joints`` (ids)."""
+        """World rotations (T, len(joints), 3, 3) of the frames of Pinocchio ``joints`` (ids); a
+        link's frame is its parent joint's up to a constant rotation."""
         return np.swapaxes(self._placements(q)[:, :, np.asarray(joints) - 1, 1:], 1, 2)
 
     def points_and_jacobians(self, q: np.ndarray, dtype: type = np.float64) -> tuple[np.ndarray, np.ndarray]:

@@ -134,7 +134,10 @@ def load_robot(config: RobotConfig) -> RobotModel:
         if not model.existFrame(link):
             raise KeyError(f"robot {config.name}: orientation of {smpl_joint!r} names link {link!r}, "
                            f"which is not in {path.name}")
-        return int(model.frames[model.getFrameId(link)].parentJoint)
+        joint = int(model.frames[model.getFrameId(link)].parentJoint)
+        if joint < 1:
+            raise KeyError(f"robot {config.name}: orientation link {link!r} of {smpl_joint!r} is not on the robot")
+        return joint
 
     missing_feet = [r for r in FOOT_REGIONS if r not in config.feet]
     if missing_feet:
