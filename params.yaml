@@ -150,7 +150,7 @@ catalog:
       path: data/synthetic/retarget_metrics
       format: parquet
       schema: retarget_metrics
-      schema_version: 3
+      schema_version: 4
       license: inherits the source's
     retarget_frames:
       description: Per-frame quality of the dataset method's chunks (foot heights

@@ -180,8 +180,8 @@ def test_a_clip_exported_into_another_dialect_reads_and_retargets_like_the_origi
     frames = min(back.num_frames, original.num_frames)
     error = np.linalg.norm(back.joints[:frames] - original.joints[:frames], axis=-1)
     assert np.median(error) < 0.01 and error.max() < 0.08  # metres
-    cfg = compose([])
-    theirs, ours = retarget_clips([original], "g1", cfg), retarget_clips([back], "g1", cfg)
+    cfg = compose(["dataset=shared"])
+    theirs, ours = retarget_clips([original], "g1", cfg, "cmu_bvh"), retarget_clips([back], "g1", cfg, "cmu_bvh")
     assert theirs["clips"] > 0 and ours["clips"] > 0
     for metric in ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetration", "non_skating"):
         assert abs(ours[metric] - theirs[metric]) <= 1.0, (metric, theirs[metric], ours[metric])
