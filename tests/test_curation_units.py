@@ -60,7 +60,6 @@ def test_the_lowest_level_is_the_floor_under_platforms():
         estimate_ground(feet, level="highest")
     broad = np.concatenate([rng.uniform(0.03, 0.07, 300), 0.52 + rng.normal(0, 0.003, 500)])
     assert abs(estimate_ground(_feet_at(broad), level="lowest") - 0.05) < 0.005  # a broad floor: its middle
-    assert abs(estimate_ground(feet, near=0.6) - 0.52) < 0.003  # re-grounding keeps the nearest level
 
 
 def test_a_misspelt_ground_level_is_refused_naming_the_source():

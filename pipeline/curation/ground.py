@@ -34,11 +34,10 @@ LEVELS = ("majority", "lowest")
 
 
 def estimate_ground(foot_points: np.ndarray, band: float = 0.025, max_iterations: int = 10,
-                    level: str = "majority", min_share: float = 0.1, near: float | None = None) -> float:
+                    level: str = "majority", min_share: float = 0.1) -> float:
     """Ground height (m) of a clip from its foot points (T, R, K, 3), Z-up. ``level``: the
     majority's cluster, or the lowest cluster holding at least ``min_share`` of the most votes
-    (see the module docstring); ``near``: instead, the cluster so qualified whose peak is
-    nearest this height (re-grounding a chunk that is already grounded keeps its level)."""
+    (see the module docstring), at that cluster's peak."""
     if level not in LEVELS:
         raise ValueError(f"ground level {level!r}: expected one of {LEVELS}")
     heights = np.sort(lowest_points(foot_points).astype(np.float64))
@@ -46,12 +45,8 @@ def estimate_ground(foot_points: np.ndarray, band: float = 0.025, max_iterations
         raise ValueError("no frames to estimate the ground from")
     votes = np.searchsorted(heights, heights + band, side="right") - np.searchsorted(
         heights, heights - band, side="left")
-    if level == "lowest" or near is not None:
-        qualified = votes >= min_share * votes.max()
-        if near is None:
-            seed = heights[int(np.argmax(qualified))]  # heights are sorted: the lowest
-        else:
-            seed = heights[qualified][int(np.argmin(np.abs(heights[qualified] - near)))]
+    if level == "lowest":
+        seed = heights[int(np.argmax(votes >= min_share * votes.max()))]  # heights are sorted
         cluster = np.abs(heights - seed) <= 2.0 * band
         winners = heights[cluster & (votes == votes[cluster].max())]  # that cluster's peak
     else:

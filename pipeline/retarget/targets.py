@@ -63,7 +63,9 @@ def make_targets(robot: RobotModel, proportions: RobotProportions, joints: np.nd
     scaled, feet = scale_skeleton(joints, foot_points, scales, root_scale)
     scaled = place_pelvis(scaled, proportions.pelvis_height)
     feet[..., 2] += sole_offset(scaled, feet, proportions.ankle_height)
-    ground = estimate_ground(feet, ground_band, near=0.0)  # the curated ground's level
+    # the majority level: a kept chunk passed curation's foot-contact criterion at the curated
+    # ground, so that is where most of its frames stand (also for a source on platforms)
+    ground = estimate_ground(feet, ground_band)
     scaled[..., 2] -= ground
     feet[..., 2] -= ground
     a, b = robot.bone_smpl[:, 0], robot.bone_smpl[:, 1]
