@@ -20,7 +20,7 @@ def robot(request):
 
 def _errors(robot, kin, joints, human):
     q = robot.configuration(np.array([[0.0, 0.0, 1.0]]), np.eye(3)[None], joints[None])
-    links = kin.joint_rotations(q, robot.orientation_joint)
+    _, links = kin.points_and_rotations(q, robot.orientation_joint)
     return link_orientation_errors(links, rest_rotations(robot, kin), human[None])[0]
 
 

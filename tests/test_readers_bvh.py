@@ -220,3 +220,6 @@ def test_joint_arrays_refuse_points_in_joint_frames():
     data["joints"]["left_foot"] = {"joint": "left_ankle", "offset": [0.0, 0.12]}
     with pytest.raises(ValueError, match="three numbers"):
         parse_skeleton_map(data, "short-offset")
+    data["joints"]["left_foot"] = {"joint": "left_ankle", "offset": [0.0, "twelve", 0.1]}
+    with pytest.raises(ValueError, match="non-numeric-offset.*three numbers"):
+        parse_skeleton_map(data, "non-numeric-offset")

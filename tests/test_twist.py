@@ -10,6 +10,7 @@ from pipeline.retarget.targets import Targets
 from pipeline.retarget.twist import foot_yaws, pelvis_twist, twisted
 from pipeline.robots.config import RobotConfig
 from pipeline.robots.model import load_robot, mujoco_qpos
+from pipeline.rotations import axis_rotation
 from pipeline.skeleton import JOINT_INDEX as J
 
 
@@ -50,9 +51,7 @@ def _turning(frames=60, turn_deg=60.0):
     """A person standing with both feet planted straight ahead while the pelvis turns from 0 to
     ``turn_deg`` about the vertical (Z-up, metres)."""
     yaw = np.radians(np.linspace(0.0, turn_deg, frames))
-    c, s = np.cos(yaw), np.sin(yaw)
-    rot = np.zeros((frames, 3, 3))
-    rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1], rot[:, 2, 2] = c, -s, s, c, 1.0
+    rot = axis_rotation("z", yaw)
     joints = np.zeros((frames, 22, 3))
     joints[:, J["pelvis"]] = [0.0, 0.0, 0.9]
     for name, y in (("left_hip", 0.1), ("right_hip", -0.1)):

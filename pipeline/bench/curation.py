@@ -16,9 +16,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from pipeline.bench import machine
-
 import numpy as np
+
+from pipeline.bench import machine
 
 
 def _rss_mb() -> float:
@@ -30,20 +30,16 @@ def _result(queue: Any, proc: Any, source: str) -> dict[str, Any]:
     import queue as queues
 
     while True:
+        alive = proc.is_alive()  # read before waiting: a row put just before exiting is still got
         try:
             row = queue.get(timeout=1.0)
-            proc.join()
-            return row
         except queues.Empty:
-            if not proc.is_alive():
-                try:  # it may have reported just before it exited
-                    row = queue.get(timeout=1.0)
-                    proc.join()
-                    return row
-                except queues.Empty:
-                    pass
-                raise RuntimeError(f"curation benchmark of source {source!r} failed (exit code {proc.exitcode}); "
-                                   "its traceback is above") from None
+            if alive:
+                continue
+            raise RuntimeError(f"curation benchmark of source {source!r} failed (exit code {proc.exitcode}); "
+                               "its traceback is above") from None
+        proc.join()
+        return row
 
 
 def _run_source(overrides: list[str], source: str, min_seconds: float, queue: Any) -> None:

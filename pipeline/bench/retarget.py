@@ -113,6 +113,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                               "chunks": len(chunks), "frames": frames, "repeats": args.repeats, "robots": {},
                               "goals": {"frames_per_second_per_core": SPEED_GOALS, "ik_ratio": IK_RATIO_GOAL,
                                         **QUALITY_GOALS, **PLANTED_GOALS}}
+    sources = [source for source, _, _, _ in chunks]
     started = time.perf_counter()
     for robot_name in args.robots.split(","):
         rt, posed = posed_chunks(cfg, config, robot_name, chunks)
@@ -120,7 +121,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         for method, (rows, seconds) in _solve_all(rt, methods, posed, args.repeats).items():
             figures = aggregate(rows)
             figures["frames_per_second_per_core"] = figures["frames"] / seconds
-            sources = [source for source, _, _, _ in chunks]
             figures["by_source"] = {source: aggregate([r for r, s in zip(rows, sources) if s == source])
                                     for source in sorted(set(sources))}
             entry[method] = figures

@@ -191,7 +191,7 @@ def _forward_kinematics(skeleton: AsfSkeleton, columns: dict[str, np.ndarray], f
     rot_vals = to_rad(root[:, [k for k, a in enumerate(order) if a.startswith("r")]])
     names, positions = ["root"], [trans]
     world = {"root": skeleton.root_axis @ _extrinsic(rot_vals, rot_axes.upper()) @ skeleton.root_axis.T}
-    frames_of = [world["root"] @ skeleton.root_axis]  # each bone's local (axis) frame in the world
+    axes_in_world = [world["root"] @ skeleton.root_axis]  # each bone's local (axis) frame
     starts = {"root": trans}
     stack = list(reversed(skeleton.children.get("root", [])))
     parent_of = {c: p for p, cs in skeleton.children.items() for c in cs}
@@ -209,9 +209,9 @@ def _forward_kinematics(skeleton: AsfSkeleton, columns: dict[str, np.ndarray], f
         starts[name] = np.broadcast_to(start, (frames, 3))
         names.append(name)
         positions.append(starts[name])
-        frames_of.append(world[name] @ bone.axis)
+        axes_in_world.append(world[name] @ bone.axis)
         stack.extend(reversed(skeleton.children.get(name, [])))
-    rotations = np.stack([np.broadcast_to(r, (frames, 3, 3)) for r in frames_of], axis=1)
+    rotations = np.stack([np.broadcast_to(r, (frames, 3, 3)) for r in axes_in_world], axis=1)
     return SkeletalMotion(tuple(names), np.stack(positions, axis=1), fps, rotations)
 
 

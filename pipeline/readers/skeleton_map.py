@@ -143,7 +143,8 @@ def parse_skeleton_map(data: dict, origin: str) -> SkeletonMap:
     for joint, spec in data["joints"].items():
         if isinstance(spec, dict) and "joint" in spec:
             offset = spec.get("offset")
-            if not (isinstance(offset, (list, tuple)) and len(offset) == 3):
+            if not (isinstance(offset, (list, tuple)) and len(offset) == 3
+                    and all(isinstance(v, (int, float)) for v in offset)):
                 raise ValueError(f"{origin}: {joint} is a point in joint {spec['joint']!r}'s frame and needs "
                                  f"an offset of three numbers, not {offset!r}")
             name = f"{spec['joint']}@{joint}"

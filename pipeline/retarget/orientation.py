@@ -24,7 +24,8 @@ import numpy as np
 
 from pipeline.robots.kinematics import Kinematics
 from pipeline.robots.model import RobotModel
-from pipeline.skeleton import SMPL_JOINTS
+from pipeline.rotations import rotvec_to_matrix
+from pipeline.skeleton import SMPL_JOINTS, SMPL_PARENTS
 
 #: Bone directions of the canonical rest T-pose (Z-up, facing +X, left +Y) by the SMPL joint
 #: the bone starts at; links not listed rest as the robot's t_pose holds them (pelvis, torso,
@@ -42,31 +43,24 @@ def _aligning(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The smallest rotation (3, 3) taking unit vector ``a`` onto unit vector ``b`` (a half turn
     about an axis perpendicular to ``a`` when they are opposite)."""
     axis = np.cross(a, b)
-    s, c = float(np.linalg.norm(axis)), float(a @ b)
+    s = float(np.linalg.norm(axis))
     if s < 1e-9:
-        if c > 0:
-            return np.eye(3)
-        p = np.cross(a, np.eye(3)[int(np.argmin(np.abs(a)))])
-        p /= np.linalg.norm(p)
-        return 2.0 * np.outer(p, p) - np.eye(3)
-    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]]) / s
-    return np.eye(3) + s * k + (1.0 - c) * (k @ k)
+        axis, s = np.cross(a, np.eye(3)[int(np.argmin(np.abs(a)))]), 0.0
+    return rotvec_to_matrix(axis / np.linalg.norm(axis) * np.arctan2(s, float(a @ b)))
 
 
 def rest_rotations(robot: RobotModel, kin: Kinematics) -> np.ndarray:
     """``R_k`` (O, 3, 3): each compared link's world rotation in the rest T-pose (see module)."""
     q = robot.configuration(np.array([[0.0, 0.0, robot.config.default_root_height]]), np.eye(3)[None],
                             robot.pose_vector(robot.config.t_pose)[None])
-    links = kin.joint_rotations(q, robot.orientation_joint)[0]
-    points = kin.points(q)[0]
+    points, links = (v[0] for v in kin.points_and_rotations(q, robot.orientation_joint))
     compared = {SMPL_JOINTS[s] for s in robot.orientation_smpl}
     corrections: dict[str, np.ndarray] = {}
     for joint, direction in REST_DIRECTIONS.items():
         if joint not in compared and not any(_INHERITS.get(c) == joint for c in compared):
             continue
-        bones = [k for k, (h0, h1) in enumerate(robot.bone_smpl) if SMPL_JOINTS[h0] == joint
-                 and SMPL_JOINTS[h1] in ("left_knee", "right_knee", "left_ankle", "right_ankle", "left_elbow",
-                                         "right_elbow", "left_wrist", "right_wrist")]
+        bones = [k for k, (h0, h1) in enumerate(robot.bone_smpl)
+                 if SMPL_JOINTS[h0] == joint and SMPL_PARENTS[h1] == h0]  # down the limb
         if len(bones) != 1:
             raise KeyError(f"robot {robot.name}: the orientation of {joint!r} needs exactly one configured bone "
                            f"from it down its limb, found {len(bones)}")

@@ -97,8 +97,8 @@ class Retargeter:
         sources), for the per-link orientation error."""
         clock = time.perf_counter()
         targets = self.targets(joints, foot_points, contacts, fps, uniform=method == "ik")
-        start = self.start(targets)
         if method == "ik":
+            start = self.start(targets)
             if self._ik is None:
                 self._ik = MinkIk(self.robot, self.config.ik)
             qpos = self._ik.solve(targets.keypoints, start.root_pos[0], matrix_to_quat(start.root_rot[0]))
@@ -107,25 +107,21 @@ class Retargeter:
             projection = 0.0
         else:
             weights = self.config.weights(method)
-            reachable = targets
-            if weights.twist:
-                reachable = twisted(self.robot, targets, pelvis_twist(
-                    targets.root_rot, targets.foot_points, targets.contacts, self.proportions.foot_yaw, fps))
-                start = self.start(reachable)
+            reachable = targets if not weights.twist else twisted(self.robot, targets, pelvis_twist(
+                targets.root_rot, targets.foot_points, targets.contacts, self.proportions.foot_yaw, fps))
             problem = Problem(self.robot, self.kin, reachable, weights, self.config.solver)
-            trajectory, info = solve(problem, start)
+            trajectory, info = solve(problem, self.start(reachable))
             iterations, projection = info.iterations, info.speed_shift
         seconds = time.perf_counter() - clock
         # every method is measured against the shape-adapted targets, untouched (IK solved
         # unadapted ones, PhySINK twist-limited ones)
         reference = targets if method != "ik" else self.targets(joints, foot_points, contacts, fps)
         configurations = self.robot.configuration(trajectory.root_pos, trajectory.root_rot, trajectory.joints)
-        points = self.kin.points(configurations)
+        points, rotations = self.kin.points_and_rotations(configurations, self.robot.orientation_joint)
         links = None
         if global_rot is not None and len(self.robot.orientation_joint):
-            links = link_orientation_errors(self.kin.joint_rotations(configurations, self.robot.orientation_joint),
-                                            self.rest_rotations,
-                                            quat_to_matrix(np.asarray(global_rot, np.float64)[:, self.robot.orientation_smpl]))
+            human = quat_to_matrix(np.asarray(global_rot, np.float64)[:, self.robot.orientation_smpl])
+            links = link_orientation_errors(rotations, self.rest_rotations, human)
         quality, frames = clip_quality(self.robot, reference, points, trajectory.joints, trajectory.root_pos,
                                        planted, links)
         return RetargetResult(method, trajectory, quality, frames, seconds, iterations, projection)

@@ -68,7 +68,12 @@ def make_targets(robot: RobotModel, proportions: RobotProportions, joints: np.nd
     ground = estimate_ground(feet, ground_band)
     scaled[..., 2] -= ground
     feet[..., 2] -= ground
+    return targets_from_joints(robot, fps, scaled, feet, np.asarray(contacts, bool), pelvis_frames(scaled))
+
+
+def targets_from_joints(robot: RobotModel, fps: float, joints: np.ndarray, foot_points: np.ndarray,
+                        contacts: np.ndarray, root_rot: np.ndarray) -> Targets:
+    """Targets whose keypoints and bones are read off the (adapted) joints (T, 22, 3)."""
     a, b = robot.bone_smpl[:, 0], robot.bone_smpl[:, 1]
-    return Targets(fps=fps, joints=scaled, foot_points=feet, contacts=np.asarray(contacts, bool),
-                   keypoints=scaled[:, robot.keypoint_smpl], bones=scaled[:, b] - scaled[:, a],
-                   root_rot=pelvis_frames(scaled))
+    return Targets(fps=fps, joints=joints, foot_points=foot_points, contacts=contacts,
+                   keypoints=joints[:, robot.keypoint_smpl], bones=joints[:, b] - joints[:, a], root_rot=root_rot)

@@ -17,12 +17,11 @@ untouched targets, so whatever the correction costs in fidelity is reported, not
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
-from pipeline.retarget.targets import Targets
+from pipeline.retarget.targets import Targets, targets_from_joints
 from pipeline.robots.model import RobotModel
+from pipeline.rotations import axis_rotation
 from pipeline.skeleton import JOINT_INDEX as J
 
 
@@ -67,13 +66,10 @@ def pelvis_twist(root_rot: np.ndarray, foot_points: np.ndarray, contacts: np.nda
 def twisted(robot: RobotModel, targets: Targets, delta: np.ndarray) -> Targets:
     """``targets`` with the pelvis frame and both hip joints turned by ``delta`` (T,) about the
     vertical through the pelvis joint; keypoints and bones follow."""
-    c, s = np.cos(delta), np.sin(delta)
-    turn = np.zeros((len(delta), 3, 3))
-    turn[:, 0, 0], turn[:, 0, 1], turn[:, 1, 0], turn[:, 1, 1], turn[:, 2, 2] = c, -s, s, c, 1.0
+    turn = axis_rotation("z", delta)
     joints = targets.joints.copy()
     pelvis = joints[:, J["pelvis"]]
     for hip in (J["left_hip"], J["right_hip"]):
         joints[:, hip] = pelvis + np.einsum("tij,tj->ti", turn, joints[:, hip] - pelvis)
-    a, b = robot.bone_smpl[:, 0], robot.bone_smpl[:, 1]
-    return dataclasses.replace(targets, joints=joints, keypoints=joints[:, robot.keypoint_smpl],
-                               bones=joints[:, b] - joints[:, a], root_rot=turn @ targets.root_rot)
+    return targets_from_joints(robot, targets.fps, joints, targets.foot_points, targets.contacts,
+                               turn @ targets.root_rot)

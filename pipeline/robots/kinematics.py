@@ -54,10 +54,12 @@ class Kinematics:
         """World positions (T, P, 3) of every robot point for configurations (T, nq)."""
         return self._positions(self._placements(q))
 
-    def joint_rotations(self, q: np.ndarray, joints: np.ndarray) -> np.ndarray:
-        """World rotations (T, len(joints), 3, 3) of the frames of Pinocchio ``joints`` (ids); a
-        link's frame is its parent joint's up to a constant rotation."""
-        return np.swapaxes(self._placements(q)[:, :, np.asarray(joints) - 1, 1:], 1, 2)
+    def points_and_rotations(self, q: np.ndarray, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World positions (T, P, 3) of every robot point and world rotations (T, len(joints),
+        3, 3) of the frames of Pinocchio ``joints`` (ids; a link's frame is its parent joint's up
+        to a constant rotation), from one placement pass."""
+        placement = self._placements(q)
+        return self._positions(placement), np.swapaxes(placement[:, :, np.asarray(joints) - 1, 1:], 1, 2)
 
     def points_and_jacobians(self, q: np.ndarray, dtype: type = np.float64) -> tuple[np.ndarray, np.ndarray]:
         """Positions (T, P, 3, float64) and world Jacobians (T, P, 3, nv, ``dtype``) of every

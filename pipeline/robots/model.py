@@ -105,13 +105,15 @@ def load_robot(config: RobotConfig) -> RobotModel:
         raise KeyError(f"robot {config.name}: no velocity limit for {missing} (and no default)")
     velocity = factor * np.array([config.velocity_limits.get(n, default) for n in names], dtype=np.float64)
 
+    def frame_of(link: str, what: str) -> pin.Frame:
+        if not model.existFrame(link):
+            raise KeyError(f"robot {config.name}: {what} names link {link!r}, which is not in {path.name}")
+        return model.frames[model.getFrameId(link)]
+
     point_names = tuple(config.points)
     joint_ids, offsets = [], []
     for pname, point in config.points.items():
-        if not model.existFrame(point.link):
-            raise KeyError(f"robot {config.name}: point {pname!r} names link {point.link!r}, "
-                           f"which is not in {path.name}")
-        frame = model.frames[model.getFrameId(point.link)]
+        frame = frame_of(point.link, f"point {pname!r}")
         joint_ids.append(frame.parentJoint)
         offsets.append(frame.placement.act(np.asarray(point.offset, dtype=np.float64)))
     support = np.zeros((len(point_names), model.nv), dtype=bool)
@@ -131,10 +133,7 @@ def load_robot(config: RobotConfig) -> RobotModel:
         return JOINT_INDEX[name]
 
     def link_joint(smpl_joint: str, link: str) -> int:
-        if not model.existFrame(link):
-            raise KeyError(f"robot {config.name}: orientation of {smpl_joint!r} names link {link!r}, "
-                           f"which is not in {path.name}")
-        joint = int(model.frames[model.getFrameId(link)].parentJoint)
+        joint = int(frame_of(link, f"orientation of {smpl_joint!r}").parentJoint)
         if joint < 1:
             raise KeyError(f"robot {config.name}: orientation link {link!r} of {smpl_joint!r} is not on the robot")
         return joint
