@@ -89,3 +89,28 @@ def test_pandas_can_ask_why_a_chunk_was_dropped(tmp_path, motions):
     assert read_partitioned(tmp_path / "curated", schema.CURATED_CHUNK, sources=["none"]).num_rows == 0
     joints = np.stack(table.column("joints")[0].as_py()).reshape(-1, 22, 3)
     assert joints.shape[0] == table.column("num_frames")[0].as_py()
+
+
+def test_a_killed_writer_s_temporary_file_goes_with_the_next_write(tmp_path):
+    """A writer killed outright (SIGKILL) leaves its temporary file; the rerun of its task writes
+    the target and removes it, and nothing else in the folder."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    from pipeline.io.parquet import atomic_write_bytes
+
+    target = tmp_path / "part-00000.parquet"
+    other = tmp_path / "part-00001.parquet"
+    atomic_write_bytes(other, b"other shard")
+    killer = ("import os, signal, tempfile, sys; "
+              "fd, tmp = tempfile.mkstemp(prefix='.part-00000.parquet.', suffix='.tmp', dir=sys.argv[1]); "
+              "os.write(fd, b'half'); os.kill(os.getpid(), signal.SIGKILL)")
+    proc = subprocess.run([sys.executable, "-c", killer, str(tmp_path)])
+    assert proc.returncode == -signal.SIGKILL
+    assert len(list(tmp_path.glob(".part-00000.parquet.*.tmp"))) == 1
+    atomic_write_bytes(target, b"whole")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["part-00000.parquet", "part-00001.parquet"]
+    assert target.read_bytes() == b"whole" and other.read_bytes() == b"other shard"
+    assert os.stat(target).st_mode & 0o777 == os.stat(other).st_mode & 0o777

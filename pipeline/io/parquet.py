@@ -2,6 +2,9 @@
 
 * Atomic: a file is written to a temporary name in the same directory, flushed, fsync'ed and
   renamed over the target, so a reader (or a rerun after an interruption) never sees half a file.
+  A writer killed outright (a lost dask worker) cannot remove its temporary file; the next
+  successful write of the same target does (every output file has one writer at a time: its
+  shard's task, run again when its worker is lost).
 * Deterministic: fixed compression (zstd level 1), fixed row-group size, no timestamps: the same
   rows give the same bytes, so DVC caches hold across reruns. Column statistics are not written:
   per-frame arrays are nested lists whose min/max help no query, and they cost write time.
@@ -10,6 +13,7 @@
 
 from __future__ import annotations
 
+import glob
 import json
 import os
 import tempfile
@@ -52,6 +56,8 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
+        for stale in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):  # left by a killed writer
+            stale.unlink(missing_ok=True)
     except OSError as error:
         Path(tmp).unlink(missing_ok=True)
         raise OSError(error.errno, f"{error.strerror}: writing {path} ({len(data)} bytes) failed; "
