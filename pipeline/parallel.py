@@ -1,8 +1,10 @@
 """Per-shard parallelism through dask.distributed: processes, one thread each.
 
 By default a :class:`distributed.LocalCluster` of ``workers`` processes is started for the
-stage; with ``scheduler_address`` set, the stage joins an existing cluster instead; with
-``workers: 0`` the work runs in this process (debugging, tests). Numerical libraries are held to
+stage, when it first maps more than one work unit (a single unit runs in the stage's own process:
+starting a cluster costs seconds, more than most single shards); with ``scheduler_address`` set,
+the stage joins an existing cluster instead; with ``workers: 0`` the work runs in this process
+(debugging, tests). Numerical libraries are held to
 one thread per worker (``OMP_NUM_THREADS=1`` and ``torch.set_num_threads(1)``): parallelism comes
 from shards, not from threads. Work units must be idempotent (they are: every shard is written
 atomically under a deterministic name), so dask may rerun a unit whose worker died.
@@ -12,6 +14,7 @@ from __future__ import annotations
 
 import logging
 import os
+import sys
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Sequence
@@ -34,14 +37,17 @@ class ParallelConfig:
 
 
 def single_thread() -> None:
-    """Hold BLAS/OpenMP (already loaded or not) and torch to one thread in this process."""
+    """Hold BLAS/OpenMP and torch to one thread in this process: the libraries already loaded
+    through threadpoolctl and torch's own setting, those loaded later through the environment
+    (torch and OpenMP read ``OMP_NUM_THREADS`` when they load; torch is not imported here, so
+    that work which does not need it does not pay its second of import)."""
     from threadpoolctl import threadpool_limits
 
     os.environ.update({k: v for k, v in WORKER_ENV.items() if "THREADS" in k})
     threadpool_limits(1)
-    import torch
-
-    torch.set_num_threads(1)
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        torch.set_num_threads(1)
 
 
 def _call(fn: Callable[[Any], Any], item: Any) -> Any:
@@ -54,34 +60,46 @@ MapFn = Callable[[Callable[[Any], Any], Sequence[Any], str], list[Any]]
 
 @contextmanager
 def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
-    """A ``map(fn, items, description) -> results in input order`` over the configured cluster."""
-    if cfg.workers == 0 and not cfg.scheduler_address:
-        def local_map(fn: Callable[[Any], Any], items: Sequence[Any], desc: str) -> list[Any]:
-            single_thread()
-            return [fn(item) for item in tqdm(items, desc=desc, disable=not cfg.progress)]
+    """A ``map(fn, items, description) -> results in input order`` over the configured cluster
+    (started on the first map of more than one item, closed on exit)."""
 
+    def local_map(fn: Callable[[Any], Any], items: Sequence[Any], desc: str) -> list[Any]:
+        single_thread()
+        return [fn(item) for item in tqdm(items, desc=desc, disable=not cfg.progress)]
+
+    if cfg.workers == 0 and not cfg.scheduler_address:
         yield local_map
         return
 
-    from distributed import Client, LocalCluster, as_completed
+    clients: list[Any] = []
+    clusters: list[Any] = []
 
-    for name in ("distributed", "tornado", "asyncio"):
-        logging.getLogger(name).setLevel(logging.WARNING)
-    if cfg.scheduler_address:
-        cluster = None
-        client = Client(cfg.scheduler_address)
-    else:
-        import dask
+    def client() -> Any:
+        if not clients:
+            from distributed import Client
 
-        # set before the worker processes start (dask's own default trims malloc at 64 kB,
-        # which turns every large numpy temporary into page faults)
-        with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV}):
-            cluster = LocalCluster(n_workers=cfg.workers, threads_per_worker=1, processes=True,
-                                   memory_limit=cfg.memory_limit, dashboard_address=None)
-        client = Client(cluster)
+            for name in ("distributed", "tornado", "asyncio"):
+                logging.getLogger(name).setLevel(logging.WARNING)
+            if cfg.scheduler_address:
+                clients.append(Client(cfg.scheduler_address))
+            else:
+                import dask
+                from distributed import LocalCluster
+
+                # set before the worker processes start (dask's own default trims malloc at 64 kB,
+                # which turns every large numpy temporary into page faults)
+                with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV}):
+                    clusters.append(LocalCluster(n_workers=cfg.workers, threads_per_worker=1, processes=True,
+                                                 memory_limit=cfg.memory_limit, dashboard_address=None))
+                clients.append(Client(clusters[0]))
+        return clients[0]
 
     def dask_map(fn: Callable[[Any], Any], items: Sequence[Any], desc: str) -> list[Any]:
-        futures = [client.submit(_call, fn, item, pure=False) for item in items]
+        if len(items) <= 1 and not clients and not cfg.scheduler_address:
+            return local_map(fn, items, desc)
+        from distributed import as_completed
+
+        futures = [client().submit(_call, fn, item, pure=False) for item in items]
         index = {f.key: i for i, f in enumerate(futures)}
         results: list[Any] = [None] * len(futures)
         with tqdm(total=len(futures), desc=desc, disable=not cfg.progress) as bar:
@@ -93,6 +111,5 @@ def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
     try:
         yield dask_map
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        for c in clients + clusters:
+            c.close()

@@ -130,19 +130,15 @@ _BONE_NAME = re.compile(r"(?m)^[ \t]*([A-Za-z_]\w*)")
 
 def read_amc(path: str | Path, skeleton: AsfSkeleton, fps: float) -> SkeletalMotion:
     """Parse an AMC motion for ``skeleton`` and run forward kinematics (positions in metres,
-    the ASF's Y-up axes). Every frame must list the same bones in the same order."""
+    the ASF's Y-up axes). Every frame must list the same bones in the same order as the first
+    (the motion is read as one grid of tokens: a frame number, then each bone's name and values)."""
     path = str(path)
     text = _read_text(path)
     first = _FRAME_LINE.search(text)
     if first is None:
         raise InputError(path, "AMC has no frames")
-    body = text[first.start():]
-    frames = len(_FRAME_LINE.findall(body))
-    names = _BONE_NAME.findall(body)
-    if len(names) % frames:
-        raise InputError(path, f"{len(names)} bone lines are not a whole number of frames of "
-                               f"{frames} frame headers (truncated or malformed file)")
-    layout = names[: len(names) // frames]
+    second = _FRAME_LINE.search(text, first.end())
+    layout = _BONE_NAME.findall(text[first.end():second.start() if second else len(text)])
     if not layout:
         raise InputError(path, "AMC frames list no bones")
     counts = []
@@ -153,21 +149,25 @@ def read_amc(path: str | Path, skeleton: AsfSkeleton, fps: float) -> SkeletalMot
             counts.append(len(skeleton.bones[name].dofs))
         else:
             raise InputError(path, f"AMC names bone {name!r} that the ASF does not define")
-    grid = np.array(names, dtype=object).reshape(frames, len(layout))
-    wrong = np.argwhere(grid != np.array(layout, dtype=object))
+    tokens = text[first.start():].split()
+    per_frame = 1 + len(layout) + sum(counts)
+    if len(tokens) % per_frame:
+        raise InputError(path, f"{len(tokens)} tokens are not a whole number of frames of {per_frame} "
+                               f"(a frame number and the first frame's {len(layout)} bone lines): "
+                               "truncated file, or bone lines with the wrong number of values")
+    grid = np.array(tokens, dtype=object).reshape(-1, per_frame)
+    frames = grid.shape[0]
+    name_columns = 1 + np.cumsum([0] + [1 + c for c in counts[:-1]])
+    wrong = np.argwhere(grid[:, name_columns] != np.array(layout, dtype=object))
     if wrong.size:
         f, b = wrong[0]
-        raise InputError(path, f"frame {f + 1}: expected bone {layout[b]!r}, found {grid[f, b]!r}")
-    numeric = _BONE_NAME.sub(" ", body)
+        raise InputError(path, f"frame {f + 1}: expected bone {layout[b]!r}, found {grid[f, name_columns[b]]!r} "
+                               "(or a bone line before it with the wrong number of values)")
+    numeric = np.setdiff1d(np.arange(per_frame), name_columns)
     try:
-        values = np.array(numeric.split(), dtype=np.float64)
+        data = grid[:, numeric].astype(np.float64)
     except ValueError as exc:
         raise InputError(path, f"non-numeric AMC values ({exc})") from exc
-    per_frame = 1 + sum(counts)
-    if values.size != frames * per_frame:
-        raise InputError(path, f"{values.size} values do not make {frames} frames of {per_frame} "
-                               f"(truncated file, or bone lines with the wrong number of values)")
-    data = values.reshape(frames, per_frame)
     if not np.array_equal(data[:, 0], np.arange(data[0, 0], data[0, 0] + frames)):
         raise InputError(path, "AMC frame numbers are not consecutive")
     columns, offset = {}, 1

@@ -38,6 +38,9 @@ from pipeline.foot_geometry import SoleModel
 from pipeline.frames import UpAxis
 from pipeline.skeleton import SMPL_JOINTS
 
+# libyaml's safe loader where PyYAML was built with it (ten times faster than the pure-Python one)
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
 
 @dataclass(frozen=True)
 class HierarchyJoint:
@@ -183,7 +186,7 @@ def load_skeleton_maps(directories: Sequence[str | Path]) -> dict[str, SkeletonM
     maps: dict[str, SkeletonMap] = {}
     for directory in directories:
         for path in sorted(Path(directory).glob("*.yaml")):
-            maps_entry = parse_skeleton_map(yaml.safe_load(path.read_text()), str(path))
+            maps_entry = parse_skeleton_map(yaml.load(path.read_text(), Loader=_YAML_LOADER), str(path))
             maps[maps_entry.name] = maps_entry
     if not maps:
         raise FileNotFoundError(f"no skeleton maps (*.yaml) in {list(map(str, directories))}")
