@@ -108,7 +108,7 @@ datasets:
     path: ${...roots.data}/chunk_report
     format: parquet
     schema: chunk_report
-    schema_version: 1
+    schema_version: 2
     license: inherits the source's
   curate_rejects:
     description: Clips the curation stage could not process, with the reason.

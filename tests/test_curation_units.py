@@ -219,3 +219,75 @@ def test_holosoma_s_floor_is_under_its_boxes(motions_dir, skeleton_maps):
         assert abs(floor - np.percentile(lowest_points(feet), 1)) < 0.05
         raised.append(round(estimate_ground(feet) - floor, 2))
     assert raised == pytest.approx([0.47, 0.96, 0.0, 0.43, 0.0], abs=0.02)  # seq_0 .. seq_4
+
+
+def _standing_feet(frames=90, region_heights=(0.0, 0.0, 0.0, 0.0)):
+    """Still foot points (T, 4, 22, 3): each region a flat 22-point patch at its height."""
+    feet = np.zeros((frames, 4, 22, 3))
+    feet[..., 0] = np.linspace(0.0, 0.1, 22)
+    feet[..., 1] = np.arange(4)[:, None] * 0.1
+    feet[..., 2] = np.asarray(region_heights)[None, :, None]
+    return feet
+
+
+def test_sole_calibration_moves_each_region_to_where_it_stands():
+    from pipeline.curation.sole_calibration import SoleCalibrationConfig, calibrated_soles, stance_offsets
+
+    cfg = SoleCalibrationConfig()
+    heights = (0.0, 0.004, 0.018, -0.012)
+    feet = _standing_feet(region_heights=heights)
+    offsets = stance_offsets(feet, feet, 30.0, 0.10, cfg)
+    assert offsets == pytest.approx(heights, abs=1e-9)
+    assert np.abs(calibrated_soles(feet, offsets)[..., 2]).max() < 1e-9
+    # beyond the window (a raised platform, a floating artifact) nothing moves; beyond
+    # max_shift but within the window the shift stops at max_shift
+    assert stance_offsets(_standing_feet(region_heights=(0.10,) * 4), _standing_feet(), 30.0, 0.10, cfg) == \
+        pytest.approx([0.0] * 4)
+    assert stance_offsets(_standing_feet(region_heights=(0.035,) * 4), _standing_feet(), 30.0, 0.10, cfg) == \
+        pytest.approx([cfg.max_shift] * 4)
+    # moving regions are not stances; too few stance frames move nothing
+    sliding = _standing_feet(region_heights=(0.02,) * 4)
+    sliding[..., 0] += np.arange(90)[:, None, None] * 0.01  # 30 cm/s
+    assert stance_offsets(sliding, sliding, 30.0, 0.10, cfg) == pytest.approx([0.0] * 4)
+    assert stance_offsets(_standing_feet(frames=cfg.min_frames - 1, region_heights=(0.02,) * 4),
+                          _standing_feet(frames=cfg.min_frames - 1), 30.0, 0.10, cfg) == pytest.approx([0.0] * 4)
+
+
+def test_sole_calibration_finds_the_climbing_clips_raised_right_foot(motions_dir, skeleton_maps):
+    """holosoma's mocap skeleton stands its right foot 1-2 cm higher than its left on the floor
+    (the sole model's adult defaults do not fit it): uncalibrated, the labels miss 13% of the
+    frames the joints alone call planted; calibrated, the right regions move down by 1-2.5 cm and
+    the labels' recall against that independent reference exceeds 0.97. Body-model clips are not
+    calibrated (``sole_offsets`` is None)."""
+    import dataclasses
+
+    from pipeline.curation.curate import CurationConfig, curate_clip
+    from pipeline.curation.planted import label_agreement
+    from pipeline.curation.sole_calibration import SoleCalibrationConfig
+    from pipeline.readers.options import ReadOptions
+    from pipeline.readers.positional import read_joint_array_motion
+
+    options = ReadOptions(skeleton_maps=skeleton_maps, skeleton_map="holosoma_mocap", fps=120)
+    calibrated = CurationConfig(ground_level="lowest")
+    plain = dataclasses.replace(calibrated, sole_calibration=SoleCalibrationConfig(enabled=False))
+    counts = {"plain": np.zeros(3), "calibrated": np.zeros(3)}
+    offsets = []
+    for path in sorted((motions_dir / "holosoma_climb").glob("*/*.npy")):
+        motion = read_joint_array_motion(path, path.stem, options)
+        for name, cfg in (("plain", plain), ("calibrated", calibrated)):
+            clip = curate_clip(motion, cfg)
+            agreement = label_agreement(clip.labels, clip.planted)
+            counts[name] += [agreement["true_positive"], agreement["false_positive"], agreement["false_negative"]]
+            if name == "plain":
+                assert clip.sole_offsets is None
+            else:
+                offsets.append(clip.sole_offsets)
+    assert curate_clip(motion.replace(body_model="anny"), calibrated).sole_offsets is None  # mesh points stay
+    offsets = np.array(offsets)  # (clips, 4) LH, LT, RH, RT
+    assert len(offsets) == 5
+    assert np.all(offsets[:, 2:] >= 0.009) and np.all(offsets[:, 2:] <= 0.025), offsets.round(3)
+    assert np.all(np.abs(offsets[:, :2]) <= 0.013), offsets.round(3)
+    recall = {k: tp / (tp + fn) for k, (tp, fp, fn) in counts.items()}
+    precision = {k: tp / (tp + fp) for k, (tp, fp, fn) in counts.items()}
+    assert recall["plain"] < 0.90 and recall["calibrated"] > 0.97, recall
+    assert precision["calibrated"] > 0.95, precision

@@ -17,6 +17,7 @@ from pipeline.curation.criteria import Thresholds, chunk_measures, frame_measure
 from pipeline.curation.filtering import FilterConfig, PoseFn, filter_motion
 from pipeline.curation.ground import LEVELS, estimate_ground
 from pipeline.curation.planted import PlantedConfig, planted_labels
+from pipeline.curation.sole_calibration import SoleCalibrationConfig, calibrated_soles, stance_offsets
 from pipeline.motion import HumanMotion
 
 
@@ -37,6 +38,7 @@ class CurationConfig:
     ground_band: float = 0.025
     ground_level: str = "majority"
     contact: ContactConfig = field(default_factory=ContactConfig)
+    sole_calibration: SoleCalibrationConfig = field(default_factory=SoleCalibrationConfig)
     chunking: ChunkingConfig = field(default_factory=ChunkingConfig)
     thresholds: Thresholds = field(default_factory=Thresholds)
     planted: PlantedConfig = field(default_factory=PlantedConfig)
@@ -57,6 +59,7 @@ class Chunk:
     scores: np.ndarray  # (T, 4) float32
     labels: np.ndarray  # (T, 4) bool: planted, by the sole model (pipeline.curation.contacts)
     planted: np.ndarray  # (T, 4) bool: planted, from the joints alone (pipeline.curation.planted)
+    sole_offsets: np.ndarray | None  # (4,) m: the clip's sole calibration (None: mesh, not calibrated)
     measures: dict[str, float]
     passed: dict[str, bool]
 
@@ -72,9 +75,11 @@ class Chunk:
 @dataclass(frozen=True)
 class CuratedClip:
     """A clip's chunks and, over the whole clip (frames once), its contact labels and the
-    independent planted labels they are validated against."""
+    independent planted labels they are validated against; ``sole_offsets`` (4,) m: how far
+    each region's points were moved down by the sole calibration (``None``: mesh vertices)."""
 
     ground_offset: float
+    sole_offsets: np.ndarray | None
     chunks: list[Chunk]
     labels: np.ndarray  # (T, 4) bool
     planted: np.ndarray  # (T, 4) bool
@@ -96,10 +101,16 @@ def shift_to_ground(motion: HumanMotion, ground: float) -> HumanMotion:
 
 
 def curate_clip(motion: HumanMotion, cfg: CurationConfig, pose_fn: PoseFn | None = None) -> CuratedClip:
-    """Filter, ground-align, label contacts, cut into chunks and test each chunk."""
+    """Filter, ground-align, calibrate the sole (sole-model sources), label contacts, cut into
+    chunks and test each chunk."""
     filtered = filter_motion(motion, cfg.filter, pose_fn)
     ground = estimate_ground(filtered.foot_points, cfg.ground_band, level=cfg.ground_level)
     aligned = shift_to_ground(filtered, ground)
+    offsets = None
+    if motion.body_model is None and cfg.sole_calibration.enabled:
+        offsets = stance_offsets(aligned.foot_points, motion.foot_points, aligned.fps, cfg.contact.speed_max,
+                                 cfg.sole_calibration)
+        aligned = aligned.replace(foot_points=calibrated_soles(aligned.foot_points, offsets))
     scores = contact_scores(aligned.foot_points, cfg.contact.band)
     labels = contact_labels(aligned.foot_points, aligned.fps, cfg.contact, motion.foot_points)
     planted = planted_labels(motion.joints, motion.fps, cfg.planted)
@@ -112,7 +123,7 @@ def curate_clip(motion: HumanMotion, cfg: CurationConfig, pose_fn: PoseFn | None
         chunks.append(Chunk(
             chunk_id=f"{motion.clip_id}/chunk_{index:04d}", index=index, start=start,
             motion=aligned.slice(start, stop), scores=scores[start:stop],
-            labels=labels[start:stop], planted=planted[start:stop], measures=measures,
+            labels=labels[start:stop], planted=planted[start:stop], sole_offsets=offsets, measures=measures,
             passed=cfg.thresholds.passes(measures),
         ))
-    return CuratedClip(ground_offset=ground, chunks=chunks, labels=labels, planted=planted)
+    return CuratedClip(ground_offset=ground, sole_offsets=offsets, chunks=chunks, labels=labels, planted=planted)

@@ -20,7 +20,7 @@ from pipeline.skeleton import NUM_JOINTS, NUM_REGIONS, POINTS_PER_REGION
 
 HUMAN_MOTION_VERSION = 1
 CURATED_CHUNK_VERSION = 2
-CHUNK_REPORT_VERSION = 1
+CHUNK_REPORT_VERSION = 2
 REJECTS_VERSION = 1
 ROBOT_MOTION_VERSION = 1
 RETARGET_METRICS_VERSION = 4
@@ -94,6 +94,7 @@ CHUNK_REPORT = _schema("chunk_report", CHUNK_REPORT_VERSION, [
     pa.field("num_frames", pa.int32(), nullable=False),
     pa.field("duration_s", pa.float64(), nullable=False),
     pa.field("ground_offset_m", pa.float64(), nullable=False),
+    pa.field("sole_offsets_m", pa.list_(pa.float32(), 4)),  # LH, LT, RH, RT; null: mesh, not calibrated
     *[pa.field(m, pa.float64(), nullable=False) for m in MEASURES],
     *[pa.field(f"pass_{c}", pa.bool_(), nullable=False) for c in CRITERIA],
     pa.field("kept", pa.bool_(), nullable=False),

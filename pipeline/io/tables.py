@@ -158,6 +158,8 @@ def chunk_report_table(chunks: Sequence[tuple[Chunk, float]]) -> pa.Table:
         "num_frames": pa.array([m.num_frames for m in motions], pa.int32()),
         "duration_s": pa.array([m.duration_s for m in motions], pa.float64()),
         "ground_offset_m": pa.array([g for _, g in chunks], pa.float64()),
+        "sole_offsets_m": pa.array([None if c.sole_offsets is None else c.sole_offsets.astype(np.float32)
+                                    for c, _ in chunks], pa.list_(pa.float32(), 4)),
         "kept": pa.array([c.kept for c, _ in chunks], pa.bool_()),
         "reject_reasons": pa.array([",".join(c.reasons) for c, _ in chunks], pa.string()),
         "motion_kind": pa.array([None if m.truth is None else m.truth.motion_kind for m in motions],

@@ -1,0 +1,60 @@
+"""Per-clip calibration of the sole model's heights: where each foot region actually stands.
+
+Positional sources (BVH, ASF/AMC, joint arrays, synthetic) have no mesh: their foot points come
+from a sole model (:mod:`pipeline.foot_geometry`) with adult defaults for the ankle height and
+the toe region, and a flat-foot pitch estimated per clip at ingest. A skeleton whose markers sit
+higher on one foot, or whose toe joint is not at the ball of the foot, then stands that region a
+centimetre or two above (or in) the floor on every stance, and the region's contact labels miss
+those stances.
+
+Calibration reads, after ground alignment (ground at z = 0, Z-up metres), where each region
+stands: its **stance height** is the median height of the region's lowest point over its
+*stance frames near the ground* -- frames where the region moves horizontally slower than the
+contact speed limit (its source point centroid, central differences) and its lowest point is
+within ``window`` of z = 0. The region's points are then moved down by that height, at most
+``max_shift`` either way; a region with fewer than ``min_frames`` such frames is not moved. This
+is the clip's ankle height (heel regions) and toe height (toe regions). Stances on raised
+platforms lie farther than ``window`` from the floor and do not count; artifacts of whole-body
+floating or sinking (tens of centimetres) are beyond ``max_shift`` and stay for curation to reject.
+
+Mesh vertices of body-model sources are not calibrated: they are the body's surface, and a body
+hovering over the floor is a defect of the motion that curation must see.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pipeline.curation.planted import horizontal_speed
+
+
+@dataclass(frozen=True)
+class SoleCalibrationConfig:
+    enabled: bool = True
+    window: float = 0.04
+    max_shift: float = 0.03
+    min_frames: int = 15
+
+
+def stance_offsets(foot_points: np.ndarray, moving_points: np.ndarray, fps: float, speed_max: float,
+                   cfg: SoleCalibrationConfig) -> np.ndarray:
+    """Stance height (R,) in metres of each region of foot points (T, R, K, 3) with the ground at
+    z = 0 (speeds from ``moving_points``, the same regions before filtering): see the module
+    docstring. Zero for regions with too few stance frames near the ground."""
+    lowest = foot_points[..., 2].min(axis=-1).astype(np.float64)  # (T, R)
+    slow = horizontal_speed(moving_points.mean(axis=-2), fps) < speed_max
+    stance = slow & (np.abs(lowest) <= cfg.window)
+    out = np.zeros(foot_points.shape[1])
+    for r in range(out.size):
+        if stance[:, r].sum() >= cfg.min_frames:
+            out[r] = np.clip(np.median(lowest[stance[:, r], r]), -cfg.max_shift, cfg.max_shift)
+    return out
+
+
+def calibrated_soles(foot_points: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Foot points (T, R, K, 3) with region ``r`` moved down by ``offsets[r]`` metres."""
+    moved = foot_points.copy()
+    moved[..., 2] -= offsets[None, :, None].astype(foot_points.dtype)
+    return moved
