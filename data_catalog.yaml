@@ -101,7 +101,7 @@ datasets:
     path: ${...roots.data}/curated
     format: parquet
     schema: curated_chunk
-    schema_version: 2
+    schema_version: 3
     license: inherits the source's
   chunk_report:
     description: Every chunk, kept or rejected, with measured values and pass/fail per criterion.

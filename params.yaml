@@ -104,7 +104,7 @@ catalog:
       path: data/synthetic/curated
       format: parquet
       schema: curated_chunk
-      schema_version: 2
+      schema_version: 3
       license: inherits the source's
     chunk_report:
       description: Every chunk, kept or rejected, with measured values and pass/fail
@@ -112,7 +112,7 @@ catalog:
       path: data/synthetic/chunk_report
       format: parquet
       schema: chunk_report
-      schema_version: 1
+      schema_version: 2
       license: inherits the source's
     curate_rejects:
       description: Clips the curation stage could not process, with the reason.
@@ -309,6 +309,11 @@ curation:
     min_score: 0.5
     height_tolerance: 0.0175
     speed_max: 0.1
+  sole_calibration:
+    enabled: true
+    window: 0.04
+    max_shift: 0.03
+    min_frames: 15
   planted:
     height_tolerance: 0.02
     speed_max: 0.1

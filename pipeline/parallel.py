@@ -5,9 +5,10 @@ stage, when it first maps more than one work unit (a single unit runs in the sta
 starting a cluster costs seconds, more than most single shards); with ``scheduler_address`` set,
 the stage joins an existing cluster instead; with ``workers: 0`` the work runs in this process
 (debugging, tests). Numerical libraries are held to
-one thread per worker (``OMP_NUM_THREADS=1`` and ``torch.set_num_threads(1)``): parallelism comes
-from shards, not from threads. Work units must be idempotent (they are: every shard is written
-atomically under a deterministic name), so dask may rerun a unit whose worker died.
+one thread per worker (:func:`single_thread`): parallelism comes from shards, not from threads.
+Work units must be idempotent (they are: every shard is written atomically under a deterministic
+name), so dask may rerun a unit whose worker died; a unit run in the stage's own process has no
+such second chance (a crash there fails the stage, which reruns cleanly).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from __future__ import annotations
 import logging
 import os
 import sys
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable, Iterator, Sequence
 
@@ -72,7 +73,7 @@ def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
         return
 
     clients: list[Any] = []
-    clusters: list[Any] = []
+    closing = ExitStack()  # closes the client, then the cluster, whatever either raises
 
     def client() -> Any:
         if not clients:
@@ -81,7 +82,7 @@ def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
             for name in ("distributed", "tornado", "asyncio"):
                 logging.getLogger(name).setLevel(logging.WARNING)
             if cfg.scheduler_address:
-                clients.append(Client(cfg.scheduler_address))
+                clients.append(closing.enter_context(Client(cfg.scheduler_address)))
             else:
                 import dask
                 from distributed import LocalCluster
@@ -89,9 +90,10 @@ def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
                 # set before the worker processes start (dask's own default trims malloc at 64 kB,
                 # which turns every large numpy temporary into page faults)
                 with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV}):
-                    clusters.append(LocalCluster(n_workers=cfg.workers, threads_per_worker=1, processes=True,
-                                                 memory_limit=cfg.memory_limit, dashboard_address=None))
-                clients.append(Client(clusters[0]))
+                    cluster = closing.enter_context(LocalCluster(
+                        n_workers=cfg.workers, threads_per_worker=1, processes=True,
+                        memory_limit=cfg.memory_limit, dashboard_address=None))
+                clients.append(closing.enter_context(Client(cluster)))
         return clients[0]
 
     def dask_map(fn: Callable[[Any], Any], items: Sequence[Any], desc: str) -> list[Any]:
@@ -108,8 +110,5 @@ def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
                 bar.update()
         return results
 
-    try:
+    with closing:
         yield dask_map
-    finally:
-        for c in clients + clusters:
-            c.close()

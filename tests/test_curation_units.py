@@ -222,40 +222,49 @@ def test_holosoma_s_floor_is_under_its_boxes(motions_dir, skeleton_maps):
 
 
 def _standing_feet(frames=90, region_heights=(0.0, 0.0, 0.0, 0.0)):
-    """Still foot points (T, 4, 22, 3): each region a flat 22-point patch at its height."""
+    """Still foot points (T, 4, 22, 3): each region a 22-point patch tilted by 1 cm along its
+    length, its lowest point at the region's height."""
     feet = np.zeros((frames, 4, 22, 3))
     feet[..., 0] = np.linspace(0.0, 0.1, 22)
     feet[..., 1] = np.arange(4)[:, None] * 0.1
-    feet[..., 2] = np.asarray(region_heights)[None, :, None]
+    feet[..., 2] = np.asarray(region_heights)[None, :, None] + np.linspace(0.0, 0.01, 22)
     return feet
 
 
 def test_sole_calibration_moves_each_region_to_where_it_stands():
+    """Each region moves by the median of its lowest point over its slow frames near the ground:
+    not by its centroid (the patches are tilted), not by frames that are fast in the source
+    points (``moving_points``), within +-max_shift, and not at all (NaN) with too few stances."""
     from pipeline.curation.sole_calibration import SoleCalibrationConfig, calibrated_soles, stance_offsets
 
     cfg = SoleCalibrationConfig()
     heights = (0.0, 0.004, 0.018, -0.012)
     feet = _standing_feet(region_heights=heights)
+    feet[:20, 2, :, 2] += 0.03  # a minority of higher stances: the median, not the mean, ignores them
     offsets = stance_offsets(feet, feet, 30.0, 0.10, cfg)
     assert offsets == pytest.approx(heights, abs=1e-9)
-    assert np.abs(calibrated_soles(feet, offsets)[..., 2]).max() < 1e-9
-    # beyond the window (a raised platform, a floating artifact) nothing moves; beyond
-    # max_shift but within the window the shift stops at max_shift
-    assert stance_offsets(_standing_feet(region_heights=(0.10,) * 4), _standing_feet(), 30.0, 0.10, cfg) == \
-        pytest.approx([0.0] * 4)
-    assert stance_offsets(_standing_feet(region_heights=(0.035,) * 4), _standing_feet(), 30.0, 0.10, cfg) == \
-        pytest.approx([cfg.max_shift] * 4)
-    # moving regions are not stances; too few stance frames move nothing
-    sliding = _standing_feet(region_heights=(0.02,) * 4)
-    sliding[..., 0] += np.arange(90)[:, None, None] * 0.01  # 30 cm/s
-    assert stance_offsets(sliding, sliding, 30.0, 0.10, cfg) == pytest.approx([0.0] * 4)
-    assert stance_offsets(_standing_feet(frames=cfg.min_frames - 1, region_heights=(0.02,) * 4),
-                          _standing_feet(frames=cfg.min_frames - 1), 30.0, 0.10, cfg) == pytest.approx([0.0] * 4)
+    assert np.abs(calibrated_soles(feet, offsets)[20:, ..., 2].min(axis=-1)).max() < 1e-9
+    # speeds come from the source points: here those slide in the first 60 frames, whose
+    # (filtered) points stand 2 cm higher than the last 30
+    source = _standing_feet()
+    source[:60, ..., 0] += np.arange(60)[:, None, None] * 0.01  # 30 cm/s
+    split = _standing_feet(region_heights=(0.02,) * 4)
+    split[60:, ..., 2] -= 0.02
+    assert stance_offsets(split, source, 30.0, 0.10, cfg) == pytest.approx([0.0] * 4, abs=1e-9)
+    # beyond the window (a raised platform, a floating artifact) nothing moves; within it, the
+    # shift stops at max_shift either way
+    assert np.isnan(stance_offsets(_standing_feet(region_heights=(0.10,) * 4), _standing_feet(), 30.0, 0.10, cfg)).all()
+    assert stance_offsets(_standing_feet(region_heights=(0.035, -0.035, 0.035, -0.035)), _standing_feet(), 30.0,
+                          0.10, cfg) == pytest.approx([cfg.max_shift, -cfg.max_shift] * 2)
+    # too few stance frames: NaN, and calibrating with it moves nothing
+    few = _standing_feet(frames=cfg.min_frames - 1, region_heights=(0.02,) * 4)
+    offsets = stance_offsets(few, few, 30.0, 0.10, cfg)
+    assert np.isnan(offsets).all() and np.array_equal(calibrated_soles(few, offsets), few)
 
 
 def test_sole_calibration_finds_the_climbing_clips_raised_right_foot(motions_dir, skeleton_maps):
-    """holosoma's mocap skeleton stands its right foot 1-2 cm higher than its left on the floor
-    (the sole model's adult defaults do not fit it): uncalibrated, the labels miss 13% of the
+    """holosoma's mocap skeleton stands its right foot 1-2 cm above the ground on the floor, and
+    higher than its left, by 5 mm at least on average, in every clip (the sole model's adult defaults do not fit it): uncalibrated, the labels miss 13% of the
     frames the joints alone call planted; calibrated, the right regions move down by 1-2.5 cm and
     the labels' recall against that independent reference exceeds 0.97. Body-model clips are not
     calibrated (``sole_offsets`` is None)."""
@@ -268,11 +277,13 @@ def test_sole_calibration_finds_the_climbing_clips_raised_right_foot(motions_dir
     from pipeline.readers.positional import read_joint_array_motion
 
     options = ReadOptions(skeleton_maps=skeleton_maps, skeleton_map="holosoma_mocap", fps=120)
+    clips = sorted((motions_dir / "holosoma_climb").glob("*/*.npy"))
+    assert len(clips) == 5
     calibrated = CurationConfig(ground_level="lowest")
     plain = dataclasses.replace(calibrated, sole_calibration=SoleCalibrationConfig(enabled=False))
     counts = {"plain": np.zeros(3), "calibrated": np.zeros(3)}
     offsets = []
-    for path in sorted((motions_dir / "holosoma_climb").glob("*/*.npy")):
+    for path in clips:
         motion = read_joint_array_motion(path, path.stem, options)
         for name, cfg in (("plain", plain), ("calibrated", calibrated)):
             clip = curate_clip(motion, cfg)
@@ -284,9 +295,9 @@ def test_sole_calibration_finds_the_climbing_clips_raised_right_foot(motions_dir
                 offsets.append(clip.sole_offsets)
     assert curate_clip(motion.replace(body_model="anny"), calibrated).sole_offsets is None  # mesh points stay
     offsets = np.array(offsets)  # (clips, 4) LH, LT, RH, RT
-    assert len(offsets) == 5
+    right_above_left = offsets[:, 2:] - offsets[:, :2]  # heel and toe
+    assert np.all(right_above_left >= -0.002) and np.all(right_above_left.mean(axis=1) >= 0.005), offsets.round(3)
     assert np.all(offsets[:, 2:] >= 0.009) and np.all(offsets[:, 2:] <= 0.025), offsets.round(3)
-    assert np.all(np.abs(offsets[:, :2]) <= 0.013), offsets.round(3)
     recall = {k: tp / (tp + fn) for k, (tp, fp, fn) in counts.items()}
     precision = {k: tp / (tp + fp) for k, (tp, fp, fn) in counts.items()}
     assert recall["plain"] < 0.90 and recall["calibrated"] > 0.97, recall

@@ -3,7 +3,8 @@ samples of ``$PHUMA_SHARED/motions`` (default ``../shared``) and the synthetic s
 dask speed-up of 2 workers over 1. Each source runs in a fresh process (so peak memory is that
 source's own), repeatedly until ``--min-seconds`` of work, writing its Parquet shards to a
 temporary directory exactly as the stages do. Frames per second count canonical 30 fps frames
-("out") and source frames ("in"); body-model loading is timed apart from the per-frame work.
+("out") and source frames ("in"); body-model loading is timed apart from the per-frame work,
+and the share of the work spent encoding and reading Parquet is reported beside it.
 """
 
 from __future__ import annotations
@@ -42,6 +43,29 @@ def _result(queue: Any, proc: Any, source: str) -> dict[str, Any]:
         return row
 
 
+def _time_parquet() -> dict[str, float]:
+    """Seconds spent from now on in this process encoding Parquet (``pyarrow.parquet.write_table``
+    into memory, compression included; the file write is not counted) and reading it
+    (``read_table``: the file read and its decoding), accumulated in the returned dict (the
+    stages' own code calls both through the ``pyarrow.parquet`` module)."""
+    import pyarrow.parquet as pq
+
+    spent = {"encode": 0.0, "read": 0.0}
+
+    def timed(fn: Any, key: str) -> Any:
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            start = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[key] += time.perf_counter() - start
+        return wrapper
+
+    pq.write_table = timed(pq.write_table, "encode")
+    pq.read_table = timed(pq.read_table, "read")
+    return spent
+
+
 def _run_source(overrides: list[str], source: str, min_seconds: float, queue: Any) -> None:
     """Child process: time ingest and curation of one source; report through ``queue``."""
     from pipeline.config import compose
@@ -51,6 +75,7 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
     from pipeline.readers.shards import ingest_shard, ingest_tasks
 
     single_thread()
+    parquet = _time_parquet()
     cfg = compose(overrides)
     loaded = time.perf_counter()
     if cfg.sources[source].read.reader == "smpl_params":
@@ -60,6 +85,7 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
     load_s = time.perf_counter() - loaded
     baseline = _rss_mb()
     totals = {"ingest_s": 0.0, "curate_s": 0.0, "repeats": 0}
+    parquet.update(encode=0.0, read=0.0)
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         while totals["ingest_s"] + totals["curate_s"] < min_seconds or totals["repeats"] == 0:
@@ -84,7 +110,10 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
         "chunks": sum(r.chunks for r in cured), "kept_chunks": sum(r.kept_chunks for r in cured),
         "rejects": rejects, "repeats": totals["repeats"],
         "ingest_s": totals["ingest_s"] / totals["repeats"], "curate_s": totals["curate_s"] / totals["repeats"],
-        "model_load_s": load_s, "peak_rss_mb": _rss_mb(), "rss_over_baseline_mb": _rss_mb() - baseline,
+        "model_load_s": load_s,
+        "parquet_encode_s": parquet["encode"] / totals["repeats"],
+        "parquet_read_s": parquet["read"] / totals["repeats"],
+        "peak_rss_mb": _rss_mb(), "rss_over_baseline_mb": _rss_mb() - baseline,
         "contact_validation": contact_validation([r.contact_counts for r in cured]),
     })
 
@@ -114,7 +143,7 @@ def _hardware_scaling(processes: int, iterations: int = 400) -> float:
 
 def _speedup(clips_per_kind: int, workers: list[int]) -> dict[str, Any]:
     """Wall time of ingest + curation of a synthetic dataset with 1..n dask workers (cluster
-    start and one warm-up unit of each kind per worker excluded)."""
+    start and a warm-up of each kind, one unit per worker and at least two, excluded)."""
     from pipeline.config import compose
     from pipeline.parallel import ParallelConfig, executor
     from pipeline.curation.shards import curate_shard, curate_tasks
@@ -127,7 +156,8 @@ def _speedup(clips_per_kind: int, workers: list[int]) -> dict[str, Any]:
             dirs = {d: Path(tmp) / d for d in ("warm", "warm_out", "human", "curated", "report")}
             for d in dirs.values():
                 d.mkdir()
-            warm = ingest_tasks(cfg, "synthetic", dirs["warm"], dirs["warm"] / "checks")[:n]
+            # two units at least: a map of one runs in this process and would not start the cluster
+            warm = ingest_tasks(cfg, "synthetic", dirs["warm"], dirs["warm"] / "checks")[:max(n, 2)]
             run(ingest_shard, warm, "warm-up")
             run(curate_shard, curate_tasks(cfg, "synthetic", [Path(t.out_path) for t in warm], dirs["warm_out"],
                                            dirs["warm_out"]), "warm-up")
@@ -163,10 +193,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         row["fps_in_per_core"] = row["frames_in"] / work
         row["ingest_fps_out"] = row["frames_out"] / row["ingest_s"]
         row["curate_fps_out"] = row["frames_out"] / row["curate_s"]
+        row["parquet_share"] = (row["parquet_encode_s"] + row["parquet_read_s"]) / work
         rows.append(row)
         print(f"{source:16s} {row['frames_out']:8d} frames  ingest {row['ingest_fps_out']:9.0f}/s  "
               f"curate {row['curate_fps_out']:9.0f}/s  total {row['fps_out_per_core']:9.0f} out/s "
-              f"({row['fps_in_per_core']:9.0f} in/s)  peak {row['peak_rss_mb']:6.0f} MB  "
+              f"({row['fps_in_per_core']:9.0f} in/s)  parquet {row['parquet_share']:4.0%}  "
+              f"peak {row['peak_rss_mb']:6.0f} MB  "
               f"contact F1 {row['contact_validation']['f1'] or float('nan'):.3f}", flush=True)
     result = {"benchmark": "curation", "machine": machine(), "sources": rows}
     if args.workers:

@@ -59,7 +59,7 @@ class Chunk:
     scores: np.ndarray  # (T, 4) float32
     labels: np.ndarray  # (T, 4) bool: planted, by the sole model (pipeline.curation.contacts)
     planted: np.ndarray  # (T, 4) bool: planted, from the joints alone (pipeline.curation.planted)
-    sole_offsets: np.ndarray | None  # (4,) m: the clip's sole calibration (None: mesh, not calibrated)
+    sole_offsets: np.ndarray | None  # (4,) m: the clip's sole calibration (None: not calibrated)
     measures: dict[str, float]
     passed: dict[str, bool]
 
@@ -76,7 +76,8 @@ class Chunk:
 class CuratedClip:
     """A clip's chunks and, over the whole clip (frames once), its contact labels and the
     independent planted labels they are validated against; ``sole_offsets`` (4,) m: how far
-    each region's points were moved down by the sole calibration (``None``: mesh vertices)."""
+    each region's points were moved down by the sole calibration (NaN: too few stances; ``None``:
+    not calibrated, as mesh vertices never are). The chunks' foot points are the calibrated ones."""
 
     ground_offset: float
     sole_offsets: np.ndarray | None

@@ -11,9 +11,10 @@ Calibration reads, after ground alignment (ground at z = 0, Z-up metres), where 
 stands: its **stance height** is the median height of the region's lowest point over its
 *stance frames near the ground* -- frames where the region moves horizontally slower than the
 contact speed limit (its source point centroid, central differences) and its lowest point is
-within ``window`` of z = 0. The region's points are then moved down by that height, at most
-``max_shift`` either way; a region with fewer than ``min_frames`` such frames is not moved. This
-is the clip's ankle height (heel regions) and toe height (toe regions). Stances on raised
+within ``window`` of z = 0. The region's points are then moved down by that height (up, where
+it is negative), at most ``max_shift`` either way; a region with fewer than ``min_frames`` such
+frames is not moved (its offset is reported as NaN). The offsets correct the sole model's ankle
+height (heel regions) and toe height (toe regions) for this clip. Stances on raised
 platforms lie farther than ``window`` from the floor and do not count; artifacts of whole-body
 floating or sinking (tens of centimetres) are beyond ``max_shift`` and stay for curation to reject.
 
@@ -42,11 +43,11 @@ def stance_offsets(foot_points: np.ndarray, moving_points: np.ndarray, fps: floa
                    cfg: SoleCalibrationConfig) -> np.ndarray:
     """Stance height (R,) in metres of each region of foot points (T, R, K, 3) with the ground at
     z = 0 (speeds from ``moving_points``, the same regions before filtering): see the module
-    docstring. Zero for regions with too few stance frames near the ground."""
+    docstring. NaN for regions with too few stance frames near the ground."""
     lowest = foot_points[..., 2].min(axis=-1).astype(np.float64)  # (T, R)
     slow = horizontal_speed(moving_points.mean(axis=-2), fps) < speed_max
     stance = slow & (np.abs(lowest) <= cfg.window)
-    out = np.zeros(foot_points.shape[1])
+    out = np.full(foot_points.shape[1], np.nan)
     for r in range(out.size):
         if stance[:, r].sum() >= cfg.min_frames:
             out[r] = np.clip(np.median(lowest[stance[:, r], r]), -cfg.max_shift, cfg.max_shift)
@@ -54,7 +55,8 @@ def stance_offsets(foot_points: np.ndarray, moving_points: np.ndarray, fps: floa
 
 
 def calibrated_soles(foot_points: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """Foot points (T, R, K, 3) with region ``r`` moved down by ``offsets[r]`` metres."""
+    """Foot points (T, R, K, 3) with region ``r`` moved down by ``offsets[r]`` metres (a NaN
+    offset moves nothing)."""
     moved = foot_points.copy()
-    moved[..., 2] -= offsets[None, :, None].astype(foot_points.dtype)
+    moved[..., 2] -= np.nan_to_num(offsets)[None, :, None].astype(foot_points.dtype)
     return moved

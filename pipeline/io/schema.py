@@ -19,7 +19,7 @@ from pipeline.curation.criteria import CRITERIA
 from pipeline.skeleton import NUM_JOINTS, NUM_REGIONS, POINTS_PER_REGION
 
 HUMAN_MOTION_VERSION = 1
-CURATED_CHUNK_VERSION = 2
+CURATED_CHUNK_VERSION = 3
 CHUNK_REPORT_VERSION = 2
 REJECTS_VERSION = 1
 ROBOT_MOTION_VERSION = 1
@@ -69,12 +69,18 @@ HUMAN_MOTION = _schema("human_motion", HUMAN_MOTION_VERSION, [
     pa.field("clip_id", pa.string(), nullable=False), *MOTION_FIELDS,
 ])
 
+#: How far curation's sole calibration moved each region's foot points down (m; LH, LT, RH, RT;
+#: pipeline.curation.sole_calibration): NaN for a region with too few stances to calibrate,
+#: null for a clip not calibrated (mesh vertices, or calibration disabled).
+SOLE_OFFSETS = pa.field("sole_offsets_m", pa.list_(pa.float32(), NUM_REGIONS))
+
 CURATED_CHUNK = _schema("curated_chunk", CURATED_CHUNK_VERSION, [
     pa.field("chunk_id", pa.string(), nullable=False),
     pa.field("clip_id", pa.string(), nullable=False),
     pa.field("chunk_index", pa.int32(), nullable=False),
     pa.field("start_frame", pa.int32(), nullable=False),
     pa.field("ground_offset_m", pa.float64(), nullable=False),
+    SOLE_OFFSETS,
     *MOTION_FIELDS,
     pa.field("contact_scores", frames_of(NUM_REGIONS), nullable=False),
     pa.field("contacts", frames_of(NUM_REGIONS, pa.bool_()), nullable=False),  # planted, by the sole model
@@ -94,7 +100,7 @@ CHUNK_REPORT = _schema("chunk_report", CHUNK_REPORT_VERSION, [
     pa.field("num_frames", pa.int32(), nullable=False),
     pa.field("duration_s", pa.float64(), nullable=False),
     pa.field("ground_offset_m", pa.float64(), nullable=False),
-    pa.field("sole_offsets_m", pa.list_(pa.float32(), 4)),  # LH, LT, RH, RT; null: mesh, not calibrated
+    SOLE_OFFSETS,
     *[pa.field(m, pa.float64(), nullable=False) for m in MEASURES],
     *[pa.field(f"pass_{c}", pa.bool_(), nullable=False) for c in CRITERIA],
     pa.field("kept", pa.bool_(), nullable=False),

@@ -129,10 +129,16 @@ def table_to_motions(table: pa.Table, id_column: str = "clip_id") -> list[HumanM
     return out
 
 
+def _sole_offsets_column(chunks: Sequence[Chunk]) -> pa.Array:
+    return pa.array([None if c.sole_offsets is None else c.sole_offsets.astype(np.float32) for c in chunks],
+                    S.SOLE_OFFSETS.type)
+
+
 def chunks_to_table(chunks: Sequence[tuple[Chunk, float]]) -> pa.Table:
     """Curated-chunk table (:data:`pipeline.io.schema.CURATED_CHUNK`) of (chunk, ground) pairs."""
     columns = motion_columns([c.motion for c, _ in chunks])
     columns.update({
+        "sole_offsets_m": _sole_offsets_column([c for c, _ in chunks]),
         "chunk_id": pa.array([c.chunk_id for c, _ in chunks], pa.string()),
         "clip_id": pa.array([c.motion.clip_id for c, _ in chunks], pa.string()),
         "chunk_index": pa.array([c.index for c, _ in chunks], pa.int32()),
@@ -158,8 +164,7 @@ def chunk_report_table(chunks: Sequence[tuple[Chunk, float]]) -> pa.Table:
         "num_frames": pa.array([m.num_frames for m in motions], pa.int32()),
         "duration_s": pa.array([m.duration_s for m in motions], pa.float64()),
         "ground_offset_m": pa.array([g for _, g in chunks], pa.float64()),
-        "sole_offsets_m": pa.array([None if c.sole_offsets is None else c.sole_offsets.astype(np.float32)
-                                    for c, _ in chunks], pa.list_(pa.float32(), 4)),
+        "sole_offsets_m": _sole_offsets_column([c for c, _ in chunks]),
         "kept": pa.array([c.kept for c, _ in chunks], pa.bool_()),
         "reject_reasons": pa.array([",".join(c.reasons) for c, _ in chunks], pa.string()),
         "motion_kind": pa.array([None if m.truth is None else m.truth.motion_kind for m in motions],

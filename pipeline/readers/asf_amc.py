@@ -161,8 +161,8 @@ def read_amc(path: str | Path, skeleton: AsfSkeleton, fps: float) -> SkeletalMot
     wrong = np.argwhere(grid[:, name_columns] != np.array(layout, dtype=object))
     if wrong.size:
         f, b = wrong[0]
-        raise InputError(path, f"frame {f + 1}: expected bone {layout[b]!r}, found {grid[f, name_columns[b]]!r} "
-                               "(or a bone line before it with the wrong number of values)")
+        raise InputError(path, f"frame {grid[f, 0]} (the file's frame {f + 1}): expected bone {layout[b]!r}, found "
+                               f"{grid[f, name_columns[b]]!r} (or a bone line before it with the wrong number of values)")
     numeric = np.setdiff1d(np.arange(per_frame), name_columns)
     try:
         data = grid[:, numeric].astype(np.float64)
