@@ -90,9 +90,12 @@ def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
                 # set before the worker processes start (dask's own default trims malloc at 64 kB,
                 # which turns every large numpy temporary into page faults)
                 with dask.config.set({"distributed.nanny.pre-spawn-environ": WORKER_ENV}):
+                    # no dashboard; the scheduler's own HTTP server on a free port, not 8787
+                    # (which another stage's or user's cluster may hold)
                     cluster = closing.enter_context(LocalCluster(
                         n_workers=cfg.workers, threads_per_worker=1, processes=True,
-                        memory_limit=cfg.memory_limit, dashboard_address=None))
+                        memory_limit=cfg.memory_limit, dashboard_address=None,
+                        scheduler_kwargs={"dashboard_address": ":0"}))
                 clients.append(closing.enter_context(Client(cluster)))
         return clients[0]
 
