@@ -234,14 +234,19 @@ def _standing_feet(frames=90, region_heights=(0.0, 0.0, 0.0, 0.0)):
 def test_sole_calibration_moves_each_region_to_where_it_stands():
     """Each region moves by the median of its lowest point over its slow frames near the ground:
     not by its centroid (the patches are tilted), not by frames that are fast in the source
-    points (``moving_points``), within +-max_shift, and not at all (NaN) with too few stances."""
+    points (``slow`` comes from them), within +-max_shift, and not at all (NaN) with too few stances."""
+    from pipeline.curation.contacts import slow_regions
     from pipeline.curation.sole_calibration import SoleCalibrationConfig, calibrated_soles, stance_offsets
 
     cfg = SoleCalibrationConfig()
+
+    def slow(points):
+        return slow_regions(points, 30.0, ContactConfig())
+
     heights = (0.0, 0.004, 0.018, -0.012)
     feet = _standing_feet(region_heights=heights)
     feet[:20, 2, :, 2] += 0.03  # a minority of higher stances: the median, not the mean, ignores them
-    offsets = stance_offsets(feet, feet, 30.0, 0.10, cfg)
+    offsets = stance_offsets(feet, slow(feet), cfg)
     assert offsets == pytest.approx(heights, abs=1e-9)
     assert np.abs(calibrated_soles(feet, offsets)[20:, ..., 2].min(axis=-1)).max() < 1e-9
     # speeds come from the source points: here those slide in the first 60 frames, whose
@@ -250,15 +255,15 @@ def test_sole_calibration_moves_each_region_to_where_it_stands():
     source[:60, ..., 0] += np.arange(60)[:, None, None] * 0.01  # 30 cm/s
     split = _standing_feet(region_heights=(0.02,) * 4)
     split[60:, ..., 2] -= 0.02
-    assert stance_offsets(split, source, 30.0, 0.10, cfg) == pytest.approx([0.0] * 4, abs=1e-9)
+    assert stance_offsets(split, slow(source), cfg) == pytest.approx([0.0] * 4, abs=1e-9)
     # beyond the window (a raised platform, a floating artifact) nothing moves; within it, the
     # shift stops at max_shift either way
-    assert np.isnan(stance_offsets(_standing_feet(region_heights=(0.10,) * 4), _standing_feet(), 30.0, 0.10, cfg)).all()
-    assert stance_offsets(_standing_feet(region_heights=(0.035, -0.035, 0.035, -0.035)), _standing_feet(), 30.0,
-                          0.10, cfg) == pytest.approx([cfg.max_shift, -cfg.max_shift] * 2)
+    assert np.isnan(stance_offsets(_standing_feet(region_heights=(0.10,) * 4), slow(_standing_feet()), cfg)).all()
+    assert stance_offsets(_standing_feet(region_heights=(0.035, -0.035, 0.035, -0.035)), slow(_standing_feet()),
+                          cfg) == pytest.approx([cfg.max_shift, -cfg.max_shift] * 2)
     # too few stance frames: NaN, and calibrating with it moves nothing
     few = _standing_feet(frames=cfg.min_frames - 1, region_heights=(0.02,) * 4)
-    offsets = stance_offsets(few, few, 30.0, 0.10, cfg)
+    offsets = stance_offsets(few, slow(few), cfg)
     assert np.isnan(offsets).all() and np.array_equal(calibrated_soles(few, offsets), few)
 
 

@@ -48,9 +48,15 @@ def touching(foot_points: np.ndarray, cfg: ContactConfig) -> np.ndarray:
     return (np.mean(z <= cfg.band, axis=-1) >= cfg.min_score) & (z.min(axis=-1) <= cfg.height_tolerance)
 
 
+def slow_regions(foot_points: np.ndarray, fps: float, cfg: ContactConfig) -> np.ndarray:
+    """Regions (T, R) whose point centroid (foot points (T, R, K, 3)) moves horizontally slower
+    than ``cfg.speed_max`` (central differences)."""
+    return horizontal_speed(foot_points.mean(axis=-2), fps) < cfg.speed_max
+
+
 def contact_labels(foot_points: np.ndarray, fps: float, cfg: ContactConfig,
-                   moving_points: np.ndarray | None = None) -> np.ndarray:
-    """Planted labels (T, R) of the four regions (foot points (T, R, K, 3), ground at z = 0;
-    speeds from ``moving_points`` when given): see the module docstring."""
-    speed = horizontal_speed((foot_points if moving_points is None else moving_points).mean(axis=-2), fps)
-    return touching(foot_points, cfg) & (speed < cfg.speed_max)
+                   slow: np.ndarray | None = None) -> np.ndarray:
+    """Planted labels (T, R) of the four regions (foot points (T, R, K, 3), ground at z = 0):
+    touching and slow, ``slow`` (T, R) from :func:`slow_regions` when given (of the points
+    before filtering), else of ``foot_points``; see the module docstring."""
+    return touching(foot_points, cfg) & (slow_regions(foot_points, fps, cfg) if slow is None else slow)

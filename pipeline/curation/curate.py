@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from pipeline.curation.chunking import chunk_bounds
-from pipeline.curation.contacts import ContactConfig, contact_labels, contact_scores, touching
+from pipeline.curation.contacts import ContactConfig, contact_labels, contact_scores, slow_regions, touching
 from pipeline.curation.criteria import Thresholds, chunk_measures, frame_measures
 from pipeline.curation.filtering import FilterConfig, PoseFn, filter_motion
 from pipeline.curation.ground import LEVELS, estimate_ground
@@ -107,13 +107,14 @@ def curate_clip(motion: HumanMotion, cfg: CurationConfig, pose_fn: PoseFn | None
     filtered = filter_motion(motion, cfg.filter, pose_fn)
     ground = estimate_ground(filtered.foot_points, cfg.ground_band, level=cfg.ground_level)
     aligned = shift_to_ground(filtered, ground)
+    # speeds before the low-pass, which would smear a landing foot's speed into its first stance frames
+    slow = slow_regions(motion.foot_points, motion.fps, cfg.contact)
     offsets = None
     if motion.body_model is None and cfg.sole_calibration.enabled:
-        offsets = stance_offsets(aligned.foot_points, motion.foot_points, aligned.fps, cfg.contact.speed_max,
-                                 cfg.sole_calibration)
+        offsets = stance_offsets(aligned.foot_points, slow, cfg.sole_calibration)
         aligned = aligned.replace(foot_points=calibrated_soles(aligned.foot_points, offsets))
     scores = contact_scores(aligned.foot_points, cfg.contact.band)
-    labels = contact_labels(aligned.foot_points, aligned.fps, cfg.contact, motion.foot_points)
+    labels = contact_labels(aligned.foot_points, aligned.fps, cfg.contact, slow)
     planted = planted_labels(motion.joints, motion.fps, cfg.planted)
     touch = touching(aligned.foot_points, cfg.contact)
     frames = frame_measures(aligned.joints, aligned.foot_points, scores, labels, touch, aligned.fps)

@@ -28,8 +28,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.curation.planted import horizontal_speed
-
 
 @dataclass(frozen=True)
 class SoleCalibrationConfig:
@@ -39,13 +37,12 @@ class SoleCalibrationConfig:
     min_frames: int = 15
 
 
-def stance_offsets(foot_points: np.ndarray, moving_points: np.ndarray, fps: float, speed_max: float,
-                   cfg: SoleCalibrationConfig) -> np.ndarray:
+def stance_offsets(foot_points: np.ndarray, slow: np.ndarray, cfg: SoleCalibrationConfig) -> np.ndarray:
     """Stance height (R,) in metres of each region of foot points (T, R, K, 3) with the ground at
-    z = 0 (speeds from ``moving_points``, the same regions before filtering): see the module
-    docstring. NaN for regions with too few stance frames near the ground."""
+    z = 0, over the frames where ``slow`` (T, R) (:func:`pipeline.curation.contacts.slow_regions`
+    of the points before filtering): see the module docstring. NaN for regions with too few
+    stance frames near the ground."""
     lowest = foot_points[..., 2].min(axis=-1).astype(np.float64)  # (T, R)
-    slow = horizontal_speed(moving_points.mean(axis=-2), fps) < speed_max
     stance = slow & (np.abs(lowest) <= cfg.window)
     out = np.full(foot_points.shape[1], np.nan)
     for r in range(out.size):
