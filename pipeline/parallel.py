@@ -60,9 +60,10 @@ MapFn = Callable[[Callable[[Any], Any], Sequence[Any], str], list[Any]]
 
 
 @contextmanager
-def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
+def executor(cfg: ParallelConfig, start_cluster: bool = False) -> Iterator[MapFn]:
     """A ``map(fn, items, description) -> results in input order`` over the configured cluster
-    (started on the first map of more than one item, closed on exit)."""
+    (started on the first map of more than one item, or on entry with ``start_cluster``, as
+    benchmarks that time the maps alone want; closed on exit)."""
 
     def local_map(fn: Callable[[Any], Any], items: Sequence[Any], desc: str) -> list[Any]:
         single_thread()
@@ -114,4 +115,6 @@ def executor(cfg: ParallelConfig) -> Iterator[MapFn]:
         return results
 
     with closing:
+        if start_cluster:
+            client()
         yield dask_map

@@ -45,3 +45,13 @@ def test_one_unit_runs_in_this_process_and_several_on_the_cluster_it_closes():
     while any(psutil.pid_exists(p) for p in workers) and time.monotonic() < deadline:
         time.sleep(0.2)
     assert not any(psutil.pid_exists(p) for p in workers)
+
+
+@pytest.mark.slow
+def test_start_cluster_serves_even_the_first_single_unit_from_a_worker():
+    """``start_cluster`` (benchmarks that time the maps alone) starts the cluster on entry, so a
+    map of one unit already runs in a worker process."""
+    import os
+
+    with executor(ParallelConfig(workers=1, progress=False), start_cluster=True) as run:
+        assert run(_pid, [0], "one") != [os.getpid()]

@@ -143,7 +143,7 @@ def _hardware_scaling(processes: int, iterations: int = 400) -> float:
 
 def _speedup(clips_per_kind: int, workers: list[int]) -> dict[str, Any]:
     """Wall time of ingest + curation of a synthetic dataset with 1..n dask workers (cluster
-    start and a warm-up of each kind, one unit per worker and at least two, excluded)."""
+    start and a warm-up of each kind, one unit per worker, excluded)."""
     from pipeline.config import compose
     from pipeline.parallel import ParallelConfig, executor
     from pipeline.curation.shards import curate_shard, curate_tasks
@@ -152,12 +152,12 @@ def _speedup(clips_per_kind: int, workers: list[int]) -> dict[str, Any]:
     cfg = compose([f"sources.synthetic.generator.clips_per_kind={clips_per_kind}"])
     out: dict[str, Any] = {"clips_per_kind": clips_per_kind}
     for n in workers:
-        with tempfile.TemporaryDirectory() as tmp, executor(ParallelConfig(workers=n, progress=False)) as run:
+        with tempfile.TemporaryDirectory() as tmp, executor(ParallelConfig(workers=n, progress=False),
+                                                         start_cluster=True) as run:
             dirs = {d: Path(tmp) / d for d in ("warm", "warm_out", "human", "curated", "report")}
             for d in dirs.values():
                 d.mkdir()
-            # two units at least: a map of one runs in this process and would not start the cluster
-            warm = ingest_tasks(cfg, "synthetic", dirs["warm"], dirs["warm"] / "checks")[:max(n, 2)]
+            warm = ingest_tasks(cfg, "synthetic", dirs["warm"], dirs["warm"] / "checks")[:n]
             run(ingest_shard, warm, "warm-up")
             run(curate_shard, curate_tasks(cfg, "synthetic", [Path(t.out_path) for t in warm], dirs["warm_out"],
                                            dirs["warm_out"]), "warm-up")

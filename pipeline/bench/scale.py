@@ -51,8 +51,7 @@ def _measured(job: tuple[Callable[[Any], Any], Any]) -> tuple[Any, int, int]:
 def _stage(fn, items: list, workers: int, name: str) -> tuple[list, dict[str, float]]:
     from pipeline.parallel import ParallelConfig, executor
 
-    with executor(ParallelConfig(workers=workers, progress=False)) as run:
-        run(abs, [0, 0], "cluster start")  # untimed: the cluster starts on a map of two units
+    with executor(ParallelConfig(workers=workers, progress=False), start_cluster=True) as run:
         start = time.perf_counter()
         out = run(_measured, [(fn, item) for item in items], name)
         seconds = time.perf_counter() - start

@@ -81,8 +81,7 @@ class SkeletonMap:
     @property
     def source_joints(self) -> tuple[str, ...]:
         """The file's joints the map needs (an offset point needs its joint)."""
-        return tuple(sorted({self.points[s].joint if s in self.points else s
-                             for mix in self.joints.values() for s in mix}))
+        return _source_joints(self.joints, self.points)
 
     def mixing_matrix(self, names: Sequence[str]) -> np.ndarray:
         """Matrix W (22, J) with ``smpl_positions = W @ source_positions``."""
@@ -106,6 +105,11 @@ class SkeletonMap:
         extra = [positions[:, index[p.joint]] + rotations[:, index[p.joint]] @ np.asarray(p.offset)
                  for p in self.points.values()]
         return tuple(names) + tuple(self.points), np.concatenate([positions, np.stack(extra, axis=1)], axis=1)
+
+
+def _source_joints(joints: dict[str, dict[str, float]], points: dict[str, OffsetPoint]) -> tuple[str, ...]:
+    """The file's joints that the mixes ``joints`` use, an offset point's by its joint, sorted."""
+    return tuple(sorted({points[s].joint if s in points else s for mix in joints.values() for s in mix}))
 
 
 def _mix(spec: str | dict, origin: str, joint: str, known: tuple[str, ...] | None) -> dict[str, float]:
@@ -156,7 +160,7 @@ def parse_skeleton_map(data: dict, origin: str) -> SkeletonMap:
         else:
             joints[joint] = _mix(spec, origin, joint, None)
     hierarchy = _hierarchy(data, origin)
-    used = tuple(sorted({points[s].joint if s in points else s for mix in joints.values() for s in mix}))
+    used = _source_joints(joints, points)
     names = tuple(data["joint_names"]) if data.get("joint_names") else None
     if points and str(data["format"]) == "joint_array":
         raise ValueError(f"{origin}: {sorted(points)} are offsets in joint frames, which joint-position "
