@@ -372,6 +372,7 @@ retarget:
     irls_epsilon_m: 0.01
     skate_epsilon_m: 0.002
     max_retries: 8
+    backtracks: 1
     max_step: 1.0
     hinge_margin: 0.1
     hinge_margin_m: 0.005

@@ -197,3 +197,62 @@ def test_the_band_is_as_wide_as_the_nonzeros():
     assert np.allclose(system.solve(rhs, damping), np.linalg.solve(dense + np.diag(damping), rhs))
     system.blocks[2] = 0.0  # no coupling two apart: the band of a dense neighbour coupling
     assert system.half_bandwidth() == 2 * m - 1
+
+
+def test_band_matvec_equals_dense():
+    """``H @ x`` from the blocks, as the gain ratio's predicted decrease uses it."""
+    rng = np.random.default_rng(5)
+    system = BlockBanded(frames=6, m=3, bandwidth=2)
+    system.blocks[:] = rng.normal(size=system.blocks.shape)
+    system.blocks[0] += np.swapaxes(system.blocks[0], 1, 2)
+    x = rng.normal(size=18)
+    assert np.allclose(system.matvec(x), system.dense() @ x)
+
+
+class _Rosenbrock:
+    """A two-residual problem (10 (x1 - x0^2), 1 - x0) over one frame whose full Gauss-Newton
+    steps from far out overshoot: the curvature the linear model misses."""
+
+    frames, vars_per_frame = 1, 2
+
+    def residual(self, x):
+        return np.array([10.0 * (x[1] - x[0] ** 2), 1.0 - x[0]])
+
+    def linearize(self, x, temporal):
+        jac = np.array([[-20.0 * x[0], 10.0], [-1.0, 0.0]])
+        system = BlockBanded(1, 2, 0)
+        system.blocks[0, 0] = jac.T @ jac
+        r = self.residual(x)
+        return float(r @ r), system, jac.T @ r, None
+
+    def cost(self, x, reweighting, temporal):
+        r = self.residual(x)
+        return float(r @ r)
+
+    def apply(self, x, step):
+        return x + step
+
+    def fixed_mask(self, x, grad):
+        return np.zeros(2, dtype=bool)
+
+
+@pytest.mark.parametrize("backtracks", [0, 1])
+def test_levenberg_marquardt_reaches_the_minimum_with_and_without_backtracking(backtracks):
+    """Halving a rejected step before raising the damping changes the path, not the minimum."""
+    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, banded
+
+    info = SolveInfo()
+    settings = LmSettings(damping=1e-4, max_step=10.0, tolerance=1e-12, backtracks=backtracks)
+    x = banded(_Rosenbrock(), np.array([-1.5, 2.5]), 200, settings, info)
+    assert np.allclose(x, [1.0, 1.0], atol=1e-5)
+    assert info.rejected > 0  # the overshooting steps were there to handle
+
+
+def test_damping_follows_nielsen_s_rule():
+    """A third after a step the model predicted (gain ratio 1), unchanged at ratio 1/2, double at 0."""
+    from pipeline.retarget.levenberg_marquardt import damping_factor
+
+    assert damping_factor(1.0) == pytest.approx(1.0 / 3.0)
+    assert damping_factor(2.0) == pytest.approx(1.0 / 3.0)
+    assert damping_factor(0.5) == pytest.approx(1.0)
+    assert damping_factor(0.0) == pytest.approx(2.0)

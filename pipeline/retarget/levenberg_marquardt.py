@@ -42,13 +42,15 @@ class LeastSquares(Protocol):
 
 @dataclass(frozen=True)
 class LmSettings:
-    """Damping ``lambda * diag(H)`` starts at ``damping``, grows tenfold per rejected step (at
-    most ``max_retries`` times) and shrinks threefold per accepted one; no variable moves more
-    than ``max_step`` per step; a phase stops when the relative cost decrease of an accepted
-    step falls under ``tolerance``."""
+    """Damping ``lambda * diag(H)`` starts at ``damping``; a rejected step is halved up to
+    ``backtracks`` times before the damping grows tenfold (at most ``max_retries`` times);
+    an accepted one changes it by :func:`damping_factor` of its gain ratio (banded iterations;
+    frame-wise ones shrink it threefold); no variable moves more than ``max_step`` per step; a
+    phase stops when the relative cost decrease of an accepted step falls under ``tolerance``."""
 
     damping: float = 1e-3
     max_retries: int = 8
+    backtracks: int = 1
     max_step: float = 1.0
     tolerance: float = 3e-3
 
@@ -63,9 +65,12 @@ class SolveInfo:
 
 
 def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, temporal: bool, info: SolveInfo):
-    # the whole problem: one damping and one decision for the trajectory
     """One accepted step from ``x`` (or ``None`` when no damping gives a decrease), its cost
-    before and after, and the damping that worked."""
+    before and after, the damping to go on from and the step's gain ratio (the actual decrease
+    over the one the Gauss-Newton model predicts). A rejected step is first halved (the same
+    direction, no new solve: most rejections are the curvature the linear model misses, mostly
+    in the anti-skating term's heavily weighted planted points, and halving quarters it)
+    ``settings.backtracks`` times, then the damping grows tenfold."""
     cost, system, grad, reweighting = problem.linearize(x, temporal)
     fixed = problem.fixed_mask(x, grad)
     diag = system.diagonal()
@@ -78,13 +83,27 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
         largest = np.abs(step).max()
         if largest > settings.max_step:  # trust region on every variable (m, rad)
             step *= settings.max_step / largest
-        candidate = problem.apply(x, step)
-        new_cost = problem.cost(candidate, reweighting, temporal)
-        if new_cost < cost:
-            return candidate, cost, new_cost, lam
-        info.rejected += 1
+        # cost(x + a s) ~ cost + 2 a g.s + a^2 s.H s (cost = |r|^2, g = J^T r, H = J^T J)
+        slope, curvature = 2.0 * grad @ step, step @ system.matvec(step)
+        for scale in [0.5**k for k in range(settings.backtracks + 1)]:
+            candidate = problem.apply(x, scale * step)
+            new_cost = problem.cost(candidate, reweighting, temporal)
+            if new_cost < cost:
+                predicted = -(scale * slope + scale**2 * curvature)
+                # a full step the model overshot doubles the damping, as Nielsen's rule does for
+                # a rejection, even when its half is accepted
+                damping_used = lam if scale == 1.0 else 2.0 * lam
+                return candidate, cost, new_cost, damping_used, (cost - new_cost) / max(predicted, 1e-300)
+            info.rejected += 1
         lam *= 10.0
-    return None, cost, cost, lam
+    return None, cost, cost, lam, 0.0
+
+
+def damping_factor(ratio: float) -> float:
+    """Nielsen's update of the damping after an accepted step of gain ratio ``ratio``: a third
+    when the model predicted the decrease well (ratio near 1), more when it did not (up to
+    double at ratio 0), so that a poorly predicted step is not followed by a bolder one."""
+    return max(1.0 / 3.0, 1.0 - (2.0 * ratio - 1.0) ** 3)
 
 
 def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings, info: SolveInfo) -> Any:
@@ -128,13 +147,13 @@ def banded(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings,
     gains less than the tolerance or no damping gives a decrease."""
     lam = settings.damping
     for _ in range(iterations):
-        candidate, cost, new_cost, lam = _step(problem, x, lam, settings, True, info)
+        candidate, cost, new_cost, lam, ratio = _step(problem, x, lam, settings, True, info)
         info.iterations += 1
         info.history.append(cost)
         if candidate is None:
             break
         x = candidate
-        lam = max(lam / 3.0, 1e-7)
+        lam = max(lam * damping_factor(ratio), 1e-7)
         if cost - new_cost < settings.tolerance * cost:
             break
     return x

@@ -68,13 +68,14 @@ class SolverSettings:
     irls_epsilon_m: float = 0.01
     skate_epsilon_m: float = 0.002
     max_retries: int = 8
+    backtracks: int = 1
     max_step: float = 1.0
     hinge_margin: float = 0.1
     hinge_margin_m: float = 0.005
 
     def lm(self) -> LmSettings:
-        return LmSettings(damping=self.damping, max_retries=self.max_retries, max_step=self.max_step,
-                          tolerance=self.tolerance)
+        return LmSettings(damping=self.damping, max_retries=self.max_retries, backtracks=self.backtracks,
+                          max_step=self.max_step, tolerance=self.tolerance)
 
 
 @dataclass(frozen=True)
