@@ -8,7 +8,8 @@ terms (residuals and Jacobian blocks), the assembly of the banded normal equatio
 Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the iterations
 (targets, metrics). numpy's time goes to the group of the code that called it.
 Milliseconds per iteration = milliseconds per chunk / iterations per chunk (frame-wise and
-banded iterations alike). cProfile's own overhead inflates the Python groups, so the split is
+banded iterations alike). The calls per chunk of the costly steps (linearisations, banded
+solves, cost evaluations) are counted too: they do not vary with the machine's load. cProfile's own overhead inflates the Python groups, so the split is
 a guide to where the time goes; ``retarget`` measures the speed.
 """
 
@@ -76,6 +77,23 @@ def grouped_seconds(stats: pstats.Stats) -> dict[str, float]:
     return seconds
 
 
+#: Calls counted per chunk (deterministic, unlike the times on a shared machine): (label, path
+#: fragment, function name).
+COUNTED = (
+    ("linearisations", "pipeline/retarget/physink.py", "linearize"),
+    ("banded_solves", "pipeline/retarget/banded.py", "solve"),
+    ("cost_evaluations", "pipeline/retarget/physink.py", "cost"),
+)
+
+
+def call_counts(stats: pstats.Stats) -> dict[str, int]:
+    """Calls of each :data:`COUNTED` function in the profile."""
+    table = stats.stats  # type: ignore[attr-defined]
+    return {label: sum(calls for (filename, _, name), (_, calls, *_) in table.items()
+                       if fragment in filename and name == function)
+            for label, fragment, function in COUNTED}
+
+
 def run(args: argparse.Namespace) -> dict[str, Any]:
     from pipeline.bench.retarget import curated_chunks, posed_chunks
     from pipeline.config import build
@@ -96,16 +114,19 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         out = rt.run("physink", joints, feet, contacts, fps, planted)
         profiler.disable()
         iterations += out.iterations
-    seconds = grouped_seconds(pstats.Stats(profiler))
+    stats = pstats.Stats(profiler)
+    seconds = grouped_seconds(stats)
+    per_chunk = {label: calls / len(posed) for label, calls in call_counts(stats).items()}
     total = sum(seconds.values())
     per_iteration = {g: 1e3 * s / iterations for g, s in sorted(seconds.items(), key=lambda kv: -kv[1])}
     print(f"{args.robot}: {len(posed)} chunks, {iterations / len(posed):.1f} iterations per chunk, "
           f"{1e3 * total / iterations:.2f} ms per iteration (profiled)")
     for group, ms in per_iteration.items():
         print(f"  {group:18s} {ms:7.2f} ms  {100 * ms * iterations / (1e3 * total):5.1f} %")
+    print("  per chunk: " + ", ".join(f"{label.replace('_', ' ')} {n:.2f}" for label, n in per_chunk.items()))
     return {"benchmark": "profile", "machine": machine(), "robot": args.robot, "chunks": len(posed),
             "iterations": iterations, "ms_per_iteration": 1e3 * total / iterations,
-            "ms_per_iteration_by_group": per_iteration}
+            "ms_per_iteration_by_group": per_iteration, "calls_per_chunk": per_chunk}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
