@@ -63,7 +63,8 @@ MapFn = Callable[[Callable[[Any], Any], Sequence[Any], str], list[Any]]
 def executor(cfg: ParallelConfig, start_cluster: bool = False) -> Iterator[MapFn]:
     """A ``map(fn, items, description) -> results in input order`` over the configured cluster
     (started on the first map of more than one item, or on entry with ``start_cluster``, as
-    benchmarks that time the maps alone want; closed on exit)."""
+    benchmarks that time the maps alone want; closed on exit). With ``workers: 0`` and no
+    scheduler every map runs in this process and ``start_cluster`` does nothing."""
 
     def local_map(fn: Callable[[Any], Any], items: Sequence[Any], desc: str) -> list[Any]:
         single_thread()

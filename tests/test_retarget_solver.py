@@ -236,6 +236,62 @@ class _Rosenbrock:
         return np.zeros(2, dtype=bool)
 
 
+class _Linear(_Rosenbrock):
+    """Linear residuals A x - b: the Gauss-Newton model is exact, so every gain ratio is 1."""
+
+    matrix = np.array([[2.0, 1.0], [0.5, -3.0], [1.0, 1.0]])
+    target = np.array([1.0, -2.0, 0.5])
+
+    def residual(self, x):
+        return self.matrix @ x - self.target
+
+    def linearize(self, x, temporal):
+        system = BlockBanded(1, 2, 0)
+        system.blocks[0, 0] = self.matrix.T @ self.matrix
+        r = self.residual(x)
+        return float(r @ r), system, self.matrix.T @ r, None
+
+
+def test_gain_ratio_is_one_where_the_model_is_exact():
+    """The predicted decrease -(2 g.s + s.H s) equals the actual one for linear residuals."""
+    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, _step
+
+    for damping in (1e-6, 1e-2, 1.0):
+        _, cost, new_cost, lam, ratio = _step(_Linear(), np.array([3.0, -1.0]), damping,
+                                              LmSettings(max_step=100.0), True, SolveInfo())
+        assert new_cost < cost and lam == damping and ratio == pytest.approx(1.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("backtracks", [0, 1])
+def test_a_rejected_step_is_halved_before_the_damping_grows(backtracks):
+    """From (-0.5, 1.5) at damping 1e-4 the full Gauss-Newton step of the Rosenbrock residuals
+    raises the cost and its half lowers it: with one backtrack the half step is taken (no new
+    solve) and the damping to go on from doubles; without, the damping grows tenfold and the
+    step is solved anew."""
+    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, _step
+
+    problem, x, lam = _Rosenbrock(), np.array([-0.5, 1.5]), 1e-4
+    cost, system, grad, _ = problem.linearize(x, True)
+    hessian = system.blocks[0, 0]
+
+    def lm_step(damping):
+        return np.linalg.solve(hessian + np.diag(damping * (np.diag(hessian) + 1e-6)), -grad)
+
+    full = lm_step(lam)
+    assert problem.cost(x + full, None, True) > cost > problem.cost(x + 0.5 * full, None, True)
+    info = SolveInfo()
+    candidate, _, new_cost, lam_next, ratio = _step(problem, x, lam, LmSettings(max_step=10.0, backtracks=backtracks),
+                                                    True, info)
+    if backtracks:
+        assert info.rejected == 1
+        assert candidate == pytest.approx(x + 0.5 * full) and lam_next == pytest.approx(2 * lam)
+        predicted = -(grad @ full + 0.25 * full @ hessian @ full)
+        assert ratio == pytest.approx((cost - new_cost) / predicted)
+    else:  # each rejection a tenfold damping and a new solve, until one decreases the cost
+        assert info.rejected >= 1 and lam_next == pytest.approx(lam * 10.0**info.rejected)
+        assert candidate == pytest.approx(x + lm_step(lam_next))
+
+
 @pytest.mark.parametrize("backtracks", [0, 1])
 def test_levenberg_marquardt_reaches_the_minimum_with_and_without_backtracking(backtracks):
     """Halving a rejected step before raising the damping changes the path, not the minimum."""
@@ -249,10 +305,12 @@ def test_levenberg_marquardt_reaches_the_minimum_with_and_without_backtracking(b
 
 
 def test_damping_follows_nielsen_s_rule():
-    """A third after a step the model predicted (gain ratio 1), unchanged at ratio 1/2, double at 0."""
+    """A third after a step the model predicted (gain ratio 1, or better), unchanged at ratio
+    1/2, double at 0; a huge ratio (a vanishing prediction) is a third, not an overflow."""
     from pipeline.retarget.levenberg_marquardt import damping_factor
 
     assert damping_factor(1.0) == pytest.approx(1.0 / 3.0)
     assert damping_factor(2.0) == pytest.approx(1.0 / 3.0)
     assert damping_factor(0.5) == pytest.approx(1.0)
     assert damping_factor(0.0) == pytest.approx(2.0)
+    assert damping_factor(1e300) == pytest.approx(1.0 / 3.0)

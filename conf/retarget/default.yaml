@@ -28,7 +28,7 @@ solver:                    # Levenberg-Marquardt (pipeline.retarget.physink.Solv
   damping: 1.0e-3
   irls_epsilon_m: 0.01
   skate_epsilon_m: 0.002
-  max_retries: 8          # rejected steps before giving up (damping x10 each)
+  max_retries: 8           # damping increases (x10 each) before giving up on a step
   backtracks: 1            # halvings of a rejected step tried before the damping grows
   max_step: 1.0            # trust region: no variable moves more than this per step (m, rad)
   hinge_margin: 0.1        # speed hinges gain curvature from 90% of their limit

@@ -9,8 +9,9 @@ Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the
 (targets, metrics). numpy's time goes to the group of the code that called it.
 Milliseconds per iteration = milliseconds per chunk / iterations per chunk (frame-wise and
 banded iterations alike). The calls per chunk of the costly steps (linearisations, banded
-solves, cost evaluations) are counted too: they do not vary with the machine's load. cProfile's own overhead inflates the Python groups, so the split is
-a guide to where the time goes; ``retarget`` measures the speed.
+solves, cost evaluations, the one of the final solution included) are counted too: they do
+not vary with the machine's load. cProfile's own overhead inflates the Python groups, so the
+split is a guide to where the time goes; ``retarget`` measures the speed.
 """
 
 from __future__ import annotations

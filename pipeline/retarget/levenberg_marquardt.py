@@ -42,11 +42,13 @@ class LeastSquares(Protocol):
 
 @dataclass(frozen=True)
 class LmSettings:
-    """Damping ``lambda * diag(H)`` starts at ``damping``; a rejected step is halved up to
-    ``backtracks`` times before the damping grows tenfold (at most ``max_retries`` times);
-    an accepted one changes it by :func:`damping_factor` of its gain ratio (banded iterations;
-    frame-wise ones shrink it threefold); no variable moves more than ``max_step`` per step; a
-    phase stops when the relative cost decrease of an accepted step falls under ``tolerance``."""
+    """Damping ``lambda * diag(H)`` starts at ``damping`` and grows tenfold when a step is
+    rejected, at most ``max_retries`` times. In banded iterations a rejected step is first
+    halved up to ``backtracks`` times (no new solve), and an accepted step changes the damping
+    by :func:`damping_factor` of its gain ratio (doubled first if the step was halved);
+    frame-wise iterations neither halve nor use the ratio (accepted: a third, rejected: tenfold).
+    No variable moves more than ``max_step`` per step; a phase stops when the relative cost
+    decrease of an accepted step falls under ``tolerance``."""
 
     damping: float = 1e-3
     max_retries: int = 8
@@ -58,7 +60,7 @@ class LmSettings:
 @dataclass
 class SolveInfo:
     iterations: int = 0
-    rejected: int = 0
+    rejected: int = 0  # candidates whose cost did not decrease (halved steps included)
     cost: float = float("nan")
     seconds: float = 0.0
     history: list[float] = field(default_factory=list)
@@ -68,9 +70,9 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
     """One accepted step from ``x`` (or ``None`` when no damping gives a decrease), its cost
     before and after, the damping to go on from and the step's gain ratio (the actual decrease
     over the one the Gauss-Newton model predicts). A rejected step is first halved (the same
-    direction, no new solve: most rejections are the curvature the linear model misses, mostly
-    in the anti-skating term's heavily weighted planted points, and halving quarters it)
-    ``settings.backtracks`` times, then the damping grows tenfold."""
+    direction, no new solve: a step is mostly rejected for the curvature the linear model
+    misses, which halving quarters) ``settings.backtracks`` times, then the damping grows
+    tenfold and the step is solved anew."""
     cost, system, grad, reweighting = problem.linearize(x, temporal)
     fixed = problem.fixed_mask(x, grad)
     diag = system.diagonal()
@@ -90,10 +92,12 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
             new_cost = problem.cost(candidate, reweighting, temporal)
             if new_cost < cost:
                 predicted = -(scale * slope + scale**2 * curvature)
-                # a full step the model overshot doubles the damping, as Nielsen's rule does for
-                # a rejection, even when its half is accepted
-                damping_used = lam if scale == 1.0 else 2.0 * lam
-                return candidate, cost, new_cost, damping_used, (cost - new_cost) / max(predicted, 1e-300)
+                # a step the model overshot doubles the damping (Nielsen's factor for a
+                # rejection) even when a shorter one along it is accepted; the accepted step's
+                # own gain-ratio factor applies on top (banded)
+                damping_next = lam if scale == 1.0 else 2.0 * lam
+                ratio = (cost - new_cost) / predicted if predicted > 0.0 else 1.0
+                return candidate, cost, new_cost, damping_next, ratio
             info.rejected += 1
         lam *= 10.0
     return None, cost, cost, lam, 0.0
@@ -103,7 +107,7 @@ def damping_factor(ratio: float) -> float:
     """Nielsen's update of the damping after an accepted step of gain ratio ``ratio``: a third
     when the model predicted the decrease well (ratio near 1), more when it did not (up to
     double at ratio 0), so that a poorly predicted step is not followed by a bolder one."""
-    return max(1.0 / 3.0, 1.0 - (2.0 * ratio - 1.0) ** 3)
+    return max(1.0 / 3.0, 1.0 - (2.0 * min(ratio, 1.0) - 1.0) ** 3)
 
 
 def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings, info: SolveInfo) -> Any:
