@@ -376,6 +376,7 @@ retarget:
     max_step: 1.0
     hinge_margin: 0.1
     hinge_margin_m: 0.005
+    ground_touch_m: 0.0175
   ik:
     posture_cost: 0.01
     iterations: 4

@@ -101,8 +101,9 @@ def test_banded_solve_equals_dense():
     assert np.allclose(system.solve(rhs, damping), np.linalg.solve(dense + np.diag(damping), rhs))
 
 
-def _solve(g1, targets, weights, start):
-    problem = Problem(g1.robot, g1.kin, targets, weights, dataclasses.replace(SolverSettings(), max_iterations=15))
+def _solve(g1, targets, weights, start, **settings):
+    problem = Problem(g1.robot, g1.kin, targets, weights,
+                      dataclasses.replace(SolverSettings(), max_iterations=15, **settings))
     x, _ = solve(problem, start)
     points = g1.kin.points(g1.robot.configuration(x.root_pos, x.root_rot, x.joints))
     return x, points[:, g1.robot.foot_points]
@@ -137,6 +138,27 @@ def test_grounding_pulls_floating_contacts_down(g1, standing):
     assert feet[..., 2].min() > 0.03
     _, feet = _solve(g1, floating, g1.config.weights("sink_feasibility_ground"), x0)
     assert np.abs(feet[..., 2]).max() < 0.01
+
+
+def test_grounding_holds_touching_regions_that_are_not_planted(g1, standing):
+    """A landing or lifting foot touches the floor without being planted (no contact label):
+    a target sole within ``ground_touch_m`` of the floor is grounded all the same, one higher
+    up is not, and with ``ground_touch_m=None`` only the labels count."""
+    targets, x0 = standing
+    weights = g1.config.weights("sink_feasibility_ground")
+
+    def raised(height):
+        lift = np.array([0, 0, height])
+        return dataclasses.replace(targets, keypoints=targets.keypoints + lift,
+                                   foot_points=targets.foot_points + lift, contacts=np.zeros_like(targets.contacts))
+
+    assert SolverSettings().ground_touch_m > 0.015
+    _, feet = _solve(g1, raised(0.015), weights, x0)
+    assert np.abs(feet[..., 2]).max() < 0.005
+    _, feet = _solve(g1, raised(0.015), weights, x0, ground_touch_m=None)
+    assert feet[..., 2].min() > 0.012
+    _, feet = _solve(g1, raised(0.03), weights, x0)
+    assert feet[..., 2].min() > 0.025
 
 
 def test_joint_limits_hold_exactly(g1, standing):

@@ -33,6 +33,7 @@ solver:                    # Levenberg-Marquardt (pipeline.retarget.physink.Solv
   max_step: 1.0            # trust region: no variable moves more than this per step (m, rad)
   hinge_margin: 0.1        # speed hinges gain curvature from 90% of their limit
   hinge_margin_m: 0.005    # the penetration hinge from 5 mm above the ground
+  ground_touch_m: 0.0175   # grounding also where the target sole is this near the floor (null: planted frames only)
 
 ik:                        # mink baseline (pipeline.retarget.ik.IkSettings)
   posture_cost: 0.01

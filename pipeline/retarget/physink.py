@@ -59,7 +59,9 @@ class SolverSettings:
     """``frame_iterations`` frame-wise iterations (the temporal terms off), then up to
     ``max_iterations`` on the whole trajectory (see :mod:`pipeline.retarget.levenberg_marquardt`
     for the damping, trust region and tolerance). IRLS epsilons (m) and hinge margins: see
-    :mod:`pipeline.retarget.terms`."""
+    :mod:`pipeline.retarget.terms`. ``ground_touch_m``: the grounding term also holds a region
+    whose target sole's lowest point is within this height (m) of the floor (``None``: only
+    the planted contact labels)."""
 
     max_iterations: int = 8
     frame_iterations: int = 2
@@ -72,6 +74,7 @@ class SolverSettings:
     max_step: float = 1.0
     hinge_margin: float = 0.1
     hinge_margin_m: float = 0.005
+    ground_touch_m: float | None = 0.0175
 
     def lm(self) -> LmSettings:
         return LmSettings(damping=self.damping, max_retries=self.max_retries, backtracks=self.backtracks,
@@ -110,7 +113,12 @@ class Problem:
         self.vars_per_frame = 6 + robot.num_joints
         self.dt = 1.0 / targets.fps
         contacts = targets.contacts
-        self.contact = contacts.astype(np.float64)  # (T, 4)
+        # grounded regions (T, 4): the planted ones and, with ``ground_touch_m``, those whose
+        # target sole touches the floor (landing and lifting feet, which are not planted)
+        grounded = contacts.copy()
+        if settings.ground_touch_m is not None:
+            grounded |= targets.foot_points[..., 2].min(axis=-1) <= settings.ground_touch_m
+        self.grounded = grounded.astype(np.float64)
         self.skate_pairs = (contacts[:-1] | contacts[1:]).astype(np.float64)  # (T-1, 4)
         self.velocity_limit_per_frame = robot.velocity_limit * self.dt  # rad per frame
         self.default_pose = robot.pose_vector(robot.config.default_pose)

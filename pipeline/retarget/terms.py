@@ -186,12 +186,14 @@ def _sole_heights(problem: Problem, it: Iterate) -> tuple[np.ndarray, np.ndarray
 
 
 def ground(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Blocks | None:
-    """Grounding: the height of each sole point on the human's contact frames."""
+    """Grounding: the height of each sole point on the frames where the human's region is on
+    the floor: planted (the contact labels) or touching (its target sole within
+    ``settings.ground_touch_m``; :class:`~pipeline.retarget.physink.Problem`)."""
     weight = problem.weights.ground
     if not weight:
         return None
     z, dz = _sole_heights(problem, it)
-    sw = np.sqrt(weight * problem.contact)  # (T, 4)
+    sw = np.sqrt(weight * problem.grounded)  # (T, 4)
     return FrameBlocks(z * sw, None if dz is None else _scaled(dz, sw))
 
 
