@@ -5,7 +5,7 @@ import pytest
 
 from pipeline.curation.base_of_support import support_distance
 from pipeline.curation.chunking import chunk_bounds
-from pipeline.curation.contacts import ContactConfig, contact_labels, contact_scores
+from pipeline.curation.contacts import ContactConfig, contact_labels, contact_scores, slow_regions, touching
 from pipeline.curation.criteria import Thresholds, chunk_measures, frame_measures
 from pipeline.curation.filtering import FilterConfig, filter_params
 from pipeline.curation.ground import estimate_ground
@@ -87,14 +87,17 @@ def test_contact_scores_and_labels():
     scores = contact_scores(feet, 0.025)
     assert np.allclose(scores[:, 0], [1.0, 0.5, 1.0, 1.0, 0.0, 1.0])
     assert np.all(scores[:, 1:] == 0)
-    labels = contact_labels(feet, 30.0, ContactConfig())
+    def labels_of(points):
+        return contact_labels(touching(points, ContactConfig()), slow_regions(points, 30.0, ContactConfig()))
+
+    labels = labels_of(feet)
     assert labels[:, 0].tolist() == [True, True, True, False, True, True]
     assert not labels[:, 1:].any()
     # on the ground but sliding: planted below 10 cm/s, not above
     for speed, planted in ((0.05, True), (0.3, False)):
         sliding = np.zeros((10, 4, 22, 3))
         sliding[..., 0] = speed * np.arange(10)[:, None, None] / 30.0
-        assert contact_labels(sliding, 30.0, ContactConfig()).all() == planted
+        assert labels_of(sliding).all() == planted
 
 
 def test_planted_labels_from_the_joints_alone():
@@ -235,7 +238,6 @@ def test_sole_calibration_moves_each_region_to_where_it_stands():
     """Each region moves by the median of its lowest point over its slow frames near the ground:
     not by its centroid (the patches are tilted), not by frames that are fast in the source
     points (``slow`` comes from them), within +-max_shift, and not at all (NaN) with too few stances."""
-    from pipeline.curation.contacts import slow_regions
     from pipeline.curation.sole_calibration import SoleCalibrationConfig, calibrated_soles, stance_offsets
 
     cfg = SoleCalibrationConfig()

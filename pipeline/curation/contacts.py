@@ -54,9 +54,7 @@ def slow_regions(foot_points: np.ndarray, fps: float, cfg: ContactConfig) -> np.
     return horizontal_speed(foot_points.mean(axis=-2), fps) < cfg.speed_max
 
 
-def contact_labels(foot_points: np.ndarray, fps: float, cfg: ContactConfig,
-                   slow: np.ndarray | None = None) -> np.ndarray:
-    """Planted labels (T, R) of the four regions (foot points (T, R, K, 3), ground at z = 0):
-    touching and slow, ``slow`` (T, R) from :func:`slow_regions` when given (of the points
-    before filtering), else of ``foot_points``; see the module docstring."""
-    return touching(foot_points, cfg) & (slow_regions(foot_points, fps, cfg) if slow is None else slow)
+def contact_labels(touch: np.ndarray, slow: np.ndarray) -> np.ndarray:
+    """Planted labels (T, R) of the four regions: touching (:func:`touching`) and slow
+    (:func:`slow_regions`, of the points before filtering); see the module docstring."""
+    return touch & slow

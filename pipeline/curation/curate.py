@@ -114,9 +114,9 @@ def curate_clip(motion: HumanMotion, cfg: CurationConfig, pose_fn: PoseFn | None
         offsets = stance_offsets(aligned.foot_points, slow, cfg.sole_calibration)
         aligned = aligned.replace(foot_points=calibrated_soles(aligned.foot_points, offsets))
     scores = contact_scores(aligned.foot_points, cfg.contact.band)
-    labels = contact_labels(aligned.foot_points, aligned.fps, cfg.contact, slow)
-    planted = planted_labels(motion.joints, motion.fps, cfg.planted)
     touch = touching(aligned.foot_points, cfg.contact)
+    labels = contact_labels(touch, slow)
+    planted = planted_labels(motion.joints, motion.fps, cfg.planted)
     frames = frame_measures(aligned.joints, aligned.foot_points, scores, labels, touch, aligned.fps)
     size, overlap, min_frames = cfg.chunking.frames(aligned.fps)
     chunks = []
