@@ -17,17 +17,25 @@ from pipeline.robots.model import load_robot
 from pipeline.rotations import rotvec_to_matrix
 
 
-@pytest.fixture(scope="module")
-def g1():
+def _retargeter(name: str) -> Retargeter:
     cfg = compose([])
-    robot = load_robot(build(RobotConfig, cfg.robots.g1))
+    robot = load_robot(build(RobotConfig, cfg.robots[name]))
     return Retargeter(robot, build(RetargetConfig, OmegaConf.to_container(cfg.retarget)))
 
 
 @pytest.fixture(scope="module")
-def standing(g1):
+def g1():
+    return _retargeter("g1")
+
+
+@pytest.fixture(scope="module")
+def h1_2():
+    return _retargeter("h1_2")
+
+
+def _standing(rt: Retargeter) -> tuple[Targets, RobotTrajectory]:
     """Targets of the robot's own default pose, held for 40 frames, feet planted."""
-    robot, kin = g1.robot, g1.kin
+    robot, kin = rt.robot, rt.kin
     frames = 40
     joints = np.tile(robot.pose_vector(robot.config.default_pose), (frames, 1))
     pos = np.tile([0.0, 0.0, robot.config.default_root_height], (frames, 1))
@@ -41,6 +49,11 @@ def standing(g1):
                       contacts=np.ones((frames, 4), bool), keypoints=points[:, robot.keypoint_points],
                       bones=bones, root_rot=rot)
     return targets, RobotTrajectory(pos, rot, joints)
+
+
+@pytest.fixture(scope="module")
+def standing(g1):
+    return _standing(g1)
 
 
 def _perturbed(x: RobotTrajectory, rng, scale=0.05) -> RobotTrajectory:
@@ -64,17 +77,20 @@ TERMS = {
 }
 
 
+@pytest.mark.parametrize("robot", ["g1", "h1_2"])
 @pytest.mark.parametrize("term", sorted(TERMS))
-def test_gradient_matches_finite_differences(g1, standing, term):
-    """The Gauss-Newton gradient J^T r of each term against central differences of its cost."""
-    targets, x0 = standing
+def test_gradient_matches_finite_differences(request, robot, term):
+    """The Gauss-Newton gradient J^T r of each term against central differences of its cost
+    (on the H1-2 the solver's variables leave out the wrist yaws, which move no point)."""
+    rt = request.getfixturevalue(robot)
+    targets, x0 = _standing(rt)
     rng = np.random.default_rng(3)
     x = _perturbed(x0, rng, 0.05)
     if term == "feasibility_velocity":  # make joints move faster than allowed
         x.joints[1::2] += 0.5
     if term == "penetration":
         x.root_pos[:, 2] -= 0.03
-    problem = Problem(g1.robot, g1.kin, targets, TERMS[term], SolverSettings())
+    problem = Problem(rt.robot, rt.kin, targets, TERMS[term], SolverSettings())
     _, _, grad, irls = problem.linearize(x)
     rng_dir = np.random.default_rng(4)
     for _ in range(3):
@@ -176,6 +192,35 @@ def test_joint_limits_hold_exactly(g1, standing):
     assert not np.all(free.joints >= robot.lower)
     held, _ = _solve(g1, demanding, g1.config.weights("physink"), x0)
     assert np.all(held.joints >= robot.lower) and np.all(held.joints <= robot.upper)
+
+
+def test_joints_that_move_no_point_are_left_out_of_the_solve_and_held(g1, h1_2):
+    """The H1-2's wrist yaws move no robot point (its hand points sit on the wrist pitch links):
+    they are not solver variables, and the solve holds them at the start while the rest of the
+    arm follows the targets. Every G1 joint moves a point and is a variable."""
+    targets, x0 = _standing(h1_2)
+    robot = h1_2.robot
+    problem = Problem(robot, h1_2.kin, targets, h1_2.config.weights("physink"), SolverSettings())
+    held = sorted(set(robot.joint_names) - {robot.joint_names[j] for j in problem.free_joints})
+    assert held == ["left_wrist_yaw_joint", "right_wrist_yaw_joint"]
+    assert problem.vars_per_frame == 6 + robot.num_joints - 2
+    wrist = [robot.joint_names.index(n) for n in held]
+    twisted = x0.joints.copy()
+    twisted[:, wrist] += 0.7
+    q = lambda joints: robot.configuration(x0.root_pos, x0.root_rot, joints)  # noqa: E731
+    assert np.array_equal(h1_2.kin.points(q(twisted)), h1_2.kin.points(q(x0.joints)))
+    # the targets raise the arms: the free arm joints move, the wrist yaws stay where they started
+    shoulder = [robot.joint_names.index(n) for n in ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint")]
+    raised = x0.joints.copy()
+    raised[:, shoulder] -= 0.5
+    points = h1_2.kin.points(q(raised))
+    moved = dataclasses.replace(targets, keypoints=points[:, robot.keypoint_points],
+                                bones=points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]])
+    x, _ = solve(Problem(robot, h1_2.kin, moved, problem.weights, problem.settings), x0)
+    assert np.abs(x.joints[:, shoulder] - x0.joints[:, shoulder]).min() > 0.3
+    assert np.array_equal(x.joints[:, wrist], x0.joints[:, wrist])
+    g1_problem = Problem(g1.robot, g1.kin, _standing(g1)[0], g1.config.weights("physink"), SolverSettings())
+    assert len(g1_problem.free_joints) == g1.robot.num_joints
 
 
 def test_speed_projection_is_exact_and_stays_in_the_box():

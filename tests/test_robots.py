@@ -68,6 +68,12 @@ def test_point_jacobians_match_finite_differences(robot):
             plus = kin.points(pin.integrate(robot.model, q[t], dv)[None])[0]
             numeric[:, :, k] = (plus - pos[t]) / eps
         assert np.abs(numeric - jac[t]).max() < 1e-5
+    # a subset of the columns (the solver's free variables) is those columns, in C order (a
+    # strided copy would slow every product downstream)
+    columns = np.arange(0, robot.model.nv, 2)
+    sub_pos, sub = kin.points_and_jacobians(q, np.float32, columns)
+    assert np.array_equal(sub_pos, pos) and sub.flags["C_CONTIGUOUS"] and sub.dtype == np.float32
+    assert np.allclose(sub, jac[..., columns], atol=1e-5)
 
 
 def test_g1_layouts_23_and_29_carry_the_same_motion():

@@ -1,8 +1,12 @@
 """PhySINK: physics-constrained retargeting of a whole chunk as one least-squares problem.
 
 Unknowns per frame ``t``: root position ``p_t`` (world, m), root orientation ``R_t`` (updated as
-``R_t exp(delta_t)``, ``delta_t`` in the root frame) and the joint angles ``q_t`` (rad);
-``vars_per_frame = 6 + n``, frame-major. The objective is the list of terms in
+``R_t exp(delta_t)``, ``delta_t`` in the root frame) and the angles ``q_t`` (rad) of the
+``free_joints``; ``vars_per_frame = 6 + len(free_joints)``, frame-major. The free joints are those
+that move some robot point: a joint that moves none (the H1-2's wrist yaw; the fingers of a
+robot hand) is seen only by the posture, smoothness and speed terms, whose optimum from the
+start (the constant default pose) is the start itself, so it is held there and the solve is
+smaller (the banded Cholesky costs ``vars_per_frame**3`` per frame). The objective is the list of terms in
 :mod:`pipeline.retarget.terms` with the :class:`Weights` below (a zero weight removes a term);
 every residual touches at most three consecutive frames, so the Gauss-Newton matrix is
 block-banded (:mod:`pipeline.retarget.normal_equations`) and each step is one banded Cholesky
@@ -109,8 +113,10 @@ class Problem:
         self.robot, self.kin, self.targets = robot, kin, targets
         self.weights, self.settings = weights, settings
         self.frames = targets.num_frames
-        self.num_joints = robot.num_joints
-        self.vars_per_frame = 6 + robot.num_joints
+        self.free_joints = np.flatnonzero(robot.point_support[:, 6:].any(axis=0))
+        self.columns = np.concatenate([np.arange(6), 6 + self.free_joints])  # of Pinocchio's nv
+        self.num_joints = len(self.free_joints)
+        self.vars_per_frame = 6 + self.num_joints
         self.dt = 1.0 / targets.fps
         contacts = targets.contacts
         # grounded regions (T, 4): the planted ones and, with ``ground_touch_m``, those whose
@@ -120,10 +126,10 @@ class Problem:
             grounded |= targets.foot_points[..., 2].min(axis=-1) <= settings.ground_touch_m
         self.grounded = grounded.astype(np.float64)
         self.skate_pairs = (contacts[:-1] | contacts[1:]).astype(np.float64)  # (T-1, 4)
-        self.velocity_limit_per_frame = robot.velocity_limit * self.dt  # rad per frame
+        self.velocity_limit_per_frame = robot.velocity_limit * self.dt  # rad per frame, every joint
         self.default_pose = robot.pose_vector(robot.config.default_pose)
         # the variables the sole points depend on (the root and the legs): the skate term's columns
-        support = np.flatnonzero(robot.point_support[robot.foot_points].any(axis=0))
+        support = np.flatnonzero(robot.point_support[robot.foot_points][:, self.columns].any(axis=0))
         self.foot_columns = slice(0, int(support.max()) + 1)
 
     # ------------------------------------------------------------------ evaluation
@@ -131,11 +137,15 @@ class Problem:
         q = self.robot.configuration(x.root_pos, x.root_rot, x.joints)
         if not jacobians:
             return Iterate(x, self.kin.points(q), None, self.robot.bone_points)
-        points, jac = self.kin.points_and_jacobians(q, np.float32)
+        points, jac = self.kin.points_and_jacobians(q, np.float32, self.columns)
         # Pinocchio's root velocity is in the root frame; the root variable is the world-frame
         # translation (p <- p + dp, i.e. v = R^T dp); the rotation increment is local as in Pinocchio
         jac[..., 0:3] = np.einsum("tpik,tjk->tpij", jac[..., 0:3], x.root_rot.astype(np.float32))
         return Iterate(x, points, jac, self.robot.bone_points)
+
+    def free(self, joints: np.ndarray) -> np.ndarray:
+        """The free joints' columns (..., num_joints) of per-joint values (..., n)."""
+        return joints[..., self.free_joints]
 
     def blocks(self, it: Iterate, irls: dict[str, np.ndarray], temporal: bool) -> list[Blocks]:
         out = []
@@ -171,8 +181,9 @@ class Problem:
     # ------------------------------------------------------------------ updates
     def apply(self, x: RobotTrajectory, step: np.ndarray) -> RobotTrajectory:
         step = step.reshape(self.frames, self.vars_per_frame)
-        out = RobotTrajectory(x.root_pos + step[:, 0:3], x.root_rot @ rotvec_to_matrix(step[:, 3:6]),
-                              x.joints + step[:, 6:])
+        joints = x.joints.copy()
+        joints[:, self.free_joints] += step[:, 6:]
+        out = RobotTrajectory(x.root_pos + step[:, 0:3], x.root_rot @ rotvec_to_matrix(step[:, 3:6]), joints)
         if self.weights.limits:
             out.joints = np.clip(out.joints, self.robot.lower, self.robot.upper)
         return out
@@ -183,8 +194,8 @@ class Problem:
         if self.weights.limits:
             g = grad.reshape(self.frames, self.vars_per_frame)[:, 6:]
             tol = 1e-12
-            mask[:, 6:] = ((x.joints <= self.robot.lower + tol) & (g > 0)) | \
-                          ((x.joints >= self.robot.upper - tol) & (g < 0))
+            joints, lower, upper = self.free(x.joints), self.free(self.robot.lower), self.free(self.robot.upper)
+            mask[:, 6:] = ((joints <= lower + tol) & (g > 0)) | ((joints >= upper - tol) & (g < 0))
         return mask.reshape(-1)
 
 

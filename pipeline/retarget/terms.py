@@ -16,8 +16,9 @@ with their Jacobian blocks, in one of four shapes that the assembly
 * :class:`TripleBlocks`: residuals of frames t, t+1 and t+2 (T-2, R), a Jacobian block for each
   on the variables ``columns``.
 
-Variables of a frame (m = 6 + n): root translation (world, m), root rotation increment (root
-frame, rad), joint angles (rad).
+Variables of a frame (m = 6 + the number of free joints, see
+:mod:`pipeline.retarget.physink`): root translation (world, m), root rotation increment (root
+frame, rad), the free joints' angles (rad).
 
 Non-smooth terms keep the least-squares form: L1 and plain norms by iteratively reweighted
 least squares (the weights :func:`irls_weights` come from the iterate and are held fixed while
@@ -149,7 +150,7 @@ def posture(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Block
     if not weight:
         return None
     sw = float(np.sqrt(weight))
-    return VariableBlocks((it.x.joints - problem.default_pose) * sw, slice(6, problem.vars_per_frame), sw)
+    return VariableBlocks(problem.free(it.x.joints - problem.default_pose) * sw, slice(6, problem.vars_per_frame), sw)
 
 
 def bone_vector(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Blocks | None:
@@ -233,8 +234,9 @@ def joint_speed(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> B
     weight = problem.weights.feasibility_velocity
     if not weight:
         return None
-    dq = it.x.joints[1:] - it.x.joints[:-1]
-    limit = problem.velocity_limit_per_frame
+    joints = problem.free(it.x.joints)
+    dq = joints[1:] - joints[:-1]
+    limit = problem.free(problem.velocity_limit_per_frame)
     excess = dq - np.clip(dq, -limit, limit)
     active = np.abs(dq) > (1.0 - problem.settings.hinge_margin) * limit
     sw = np.sqrt(weight) / problem.dt  # residual in rad/s
@@ -247,9 +249,9 @@ def smoothness(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Bl
     weights = problem.weights
     if problem.frames < 3 or not (weights.smooth_root or weights.smooth_joint):
         return None
-    x = it.x
-    acc = np.concatenate([x.root_pos[2:] - 2 * x.root_pos[1:-1] + x.root_pos[:-2], np.zeros((problem.frames - 2, 3)),
-                          x.joints[2:] - 2 * x.joints[1:-1] + x.joints[:-2]], axis=1)
+    root, joints = it.x.root_pos, problem.free(it.x.joints)
+    acc = np.concatenate([root[2:] - 2 * root[1:-1] + root[:-2], np.zeros((problem.frames - 2, 3)),
+                          joints[2:] - 2 * joints[1:-1] + joints[:-2]], axis=1)
     sqrt_weight = np.sqrt(np.concatenate([np.full(3, weights.smooth_root), np.zeros(3),
                                           np.full(problem.num_joints, weights.smooth_joint)]))
     return StencilBlocks(acc * sqrt_weight, sqrt_weight)

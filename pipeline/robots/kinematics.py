@@ -61,14 +61,20 @@ class Kinematics:
         placement = self._placements(q)
         return self._positions(placement), np.swapaxes(placement[:, :, np.asarray(joints) - 1, 1:], 1, 2)
 
-    def points_and_jacobians(self, q: np.ndarray, dtype: type = np.float64) -> tuple[np.ndarray, np.ndarray]:
+    def points_and_jacobians(self, q: np.ndarray, dtype: type = np.float64,
+                             columns: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Positions (T, P, 3, float64) and world Jacobians (T, P, 3, nv, ``dtype``) of every
-        robot point."""
+        robot point; with ``columns`` (indices of velocity coordinates), only those columns
+        (T, P, 3, len(columns)), in C order (``np.take``: fancy indexing on the last axis would
+        give a strided layout that slows every product downstream)."""
         model, data = self.robot.model, self.data
+        support = self.robot.point_support if columns is None else np.take(self.robot.point_support, columns, axis=1)
         stacks = np.empty((len(q), 6, model.nv), dtype=dtype)
         for t, config in enumerate(q):
             pin.computeJointJacobians(model, data, config)
             stacks[t] = data.J
+        if columns is not None:
+            stacks = np.take(stacks, columns, axis=-1)
         pos = self.points(q)
         p = pos.astype(dtype)[..., None]  # (T, P, 3, 1)
         ang = stacks[:, None, 3:, :]  # (T, 1, 3, nv)
@@ -76,4 +82,6 @@ class Kinematics:
         cross = np.stack([p[:, :, 1] * ang[:, :, 2] - p[:, :, 2] * ang[:, :, 1],
                           p[:, :, 2] * ang[:, :, 0] - p[:, :, 0] * ang[:, :, 2],
                           p[:, :, 0] * ang[:, :, 1] - p[:, :, 1] * ang[:, :, 0]], axis=2)
-        return pos, (stacks[:, None, :3, :] - cross) * self.robot.point_support[None, :, None, :].astype(dtype)
+        jac = np.subtract(stacks[:, None, :3, :], cross, order="C")
+        jac *= support[None, :, None, :]
+        return pos, jac
