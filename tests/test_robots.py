@@ -74,6 +74,15 @@ def test_point_jacobians_match_finite_differences(robot):
     sub_pos, sub = kin.points_and_jacobians(q, np.float32, columns)
     assert np.array_equal(sub_pos, pos) and sub.flags["C_CONTIGUOUS"] and sub.dtype == np.float32
     assert np.allclose(sub, jac[..., columns], atol=1e-5)
+    # with the root rotations, the first three columns are d point / d (world root translation)
+    from pipeline.rotations import quat_to_matrix, xyzw_to_wxyz
+
+    _, world = kin.points_and_jacobians(q, root_rot=quat_to_matrix(xyzw_to_wxyz(q[:, 3:7])))
+    for k in range(3):
+        shifted = q.copy()
+        shifted[:, k] += eps
+        assert np.abs((kin.points(shifted) - pos) / eps - world[..., k]).max() < 1e-5
+    assert np.array_equal(world[..., 3:], jac[..., 3:])
 
 
 def test_g1_layouts_23_and_29_carry_the_same_motion():

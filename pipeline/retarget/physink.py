@@ -137,10 +137,9 @@ class Problem:
         q = self.robot.configuration(x.root_pos, x.root_rot, x.joints)
         if not jacobians:
             return Iterate(x, self.kin.points(q), None, self.robot.bone_points)
-        points, jac = self.kin.points_and_jacobians(q, np.float32, self.columns)
-        # Pinocchio's root velocity is in the root frame; the root variable is the world-frame
-        # translation (p <- p + dp, i.e. v = R^T dp); the rotation increment is local as in Pinocchio
-        jac[..., 0:3] = np.einsum("tpik,tjk->tpij", jac[..., 0:3], x.root_rot.astype(np.float32))
+        # the root variable is the world-frame translation (p <- p + dp); the rotation increment
+        # is local, as Pinocchio's
+        points, jac = self.kin.points_and_jacobians(q, np.float32, self.columns, x.root_rot)
         return Iterate(x, points, jac, self.robot.bone_points)
 
     def free(self, joints: np.ndarray) -> np.ndarray:

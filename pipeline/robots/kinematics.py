@@ -62,17 +62,24 @@ class Kinematics:
         return self._positions(placement), np.swapaxes(placement[:, :, np.asarray(joints) - 1, 1:], 1, 2)
 
     def points_and_jacobians(self, q: np.ndarray, dtype: type = np.float64,
-                             columns: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                             columns: np.ndarray | None = None,
+                             root_rot: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Positions (T, P, 3, float64) and world Jacobians (T, P, 3, nv, ``dtype``) of every
         robot point; with ``columns`` (indices of velocity coordinates), only those columns
         (T, P, 3, len(columns)), in C order (``np.take``: fancy indexing on the last axis would
-        give a strided layout that slows every product downstream)."""
+        give a strided layout that slows every product downstream). With ``root_rot`` (T, 3, 3),
+        the root rotations of ``q``, the first three columns are derivatives with respect to the
+        root's world-frame translation instead of Pinocchio's root-frame linear velocity
+        (``v = R^T dp``: the columns times ``R^T``, applied to the (6, nv) joint stacks, before
+        the points multiply them)."""
         model, data = self.robot.model, self.data
         support = self.robot.point_support if columns is None else np.take(self.robot.point_support, columns, axis=1)
         stacks = np.empty((len(q), 6, model.nv), dtype=dtype)
         for t, config in enumerate(q):
             pin.computeJointJacobians(model, data, config)
             stacks[t] = data.J
+        if root_rot is not None:
+            stacks[..., 0:3] = stacks[..., 0:3] @ np.swapaxes(root_rot, 1, 2).astype(dtype)
         if columns is not None:
             stacks = np.take(stacks, columns, axis=-1)
         pos = self.points(q)
