@@ -43,10 +43,25 @@ def lowpass_quaternions(quat: np.ndarray, cutoff_hz: float, fps: float, order: i
     return quat_normalize(lowpass(q, cutoff_hz, fps, order))
 
 
+#: Rates closer than this (relative) are one rate: a file's frame time is written with a few
+#: digits (BVH's ``Frame Time: 0.03333333`` is 30.000003 Hz), which drifts by 0.1 frame over an
+#: hour at 1e-6.
+SAME_RATE = 1e-6
+
+#: An output frame count within this many frames of an integer is that integer (the span of a
+#: file whose frame time was rounded ends a hair short of its last frame).
+COUNT_TOLERANCE = 1e-3
+
+
+def same_rate(fps_in: float, fps_out: float) -> bool:
+    return abs(fps_in - fps_out) <= SAME_RATE * fps_out
+
+
 def output_times(num_frames: int, fps_in: float, fps_out: float) -> np.ndarray:
-    """Times (s) of output frames covering the input span ``[0, (num_frames - 1) / fps_in]``."""
+    """Times (s) of output frames covering the input span ``[0, (num_frames - 1) / fps_in]``
+    (the last may lie up to :data:`COUNT_TOLERANCE` frames past it)."""
     span = (num_frames - 1) / fps_in
-    count = int(np.floor(span * fps_out + 1e-9)) + 1
+    count = int(np.floor(span * fps_out + COUNT_TOLERANCE)) + 1
     return np.arange(count) / fps_out
 
 
@@ -68,10 +83,10 @@ def resample_positions(signal: np.ndarray, fps_in: float, fps_out: float) -> np.
     """Resample a position signal (T, ...) from ``fps_in`` to ``fps_out``.
 
     Downsampling is anti-aliased (:func:`_anti_alias`); values at the output times are linearly
-    interpolated. Equal rates return the input unchanged.
+    interpolated. Equal rates (:func:`same_rate`) return the input unchanged.
     """
     x = np.asarray(signal)
-    if abs(fps_in - fps_out) < 1e-9:
+    if same_rate(fps_in, fps_out):
         return x
     x = _anti_alias(x.astype(np.float64), fps_in, fps_out)
     lo, hi, w = _interpolation_weights(x.shape[0], fps_in, fps_out)
@@ -84,7 +99,7 @@ def resample_quaternions(quat: np.ndarray, fps_in: float, fps_out: float) -> np.
     normalised linear interpolation (nlerp, equal to slerp to second order for the small angles
     between neighbouring frames at >= 10 Hz)."""
     q = quat_make_continuous(quat, axis=0)
-    if abs(fps_in - fps_out) < 1e-9:
+    if same_rate(fps_in, fps_out):
         return q
     q = _anti_alias(q, fps_in, fps_out)
     lo, hi, w = _interpolation_weights(q.shape[0], fps_in, fps_out)

@@ -176,9 +176,8 @@ def test_a_clip_exported_into_another_dialect_reads_and_retargets_like_the_origi
     assert choose_skeleton_map(written.names, options.skeleton_maps, "auto", "bvh", "x").name == "cmu_daz"
     severity = {f.check: f.severity for f in back.checks}
     assert severity["pelvis"] == "calibrated" and severity["lead_in"] == "calibrated", severity
-    assert abs(back.num_frames - original.num_frames) <= 1
-    frames = min(back.num_frames, original.num_frames)
-    error = np.linalg.norm(back.joints[:frames] - original.joints[:frames], axis=-1)
+    assert back.num_frames == original.num_frames  # the rounded frame time loses no frame
+    error = np.linalg.norm(back.joints - original.joints, axis=-1)
     assert np.median(error) < 0.01 and error.max() < 0.08  # metres
     cfg = compose(["dataset=shared"])
     theirs, ours = retarget_clips([original], "g1", cfg, "cmu_bvh"), retarget_clips([back], "g1", cfg, "cmu_bvh")

@@ -42,6 +42,17 @@ def test_resampling_keeps_span_and_linear_motion_exact():
     assert np.allclose(up, np.linspace(0, 1.0, 31)[:, None] * [1, 2, 3], atol=1e-9)
 
 
+def test_a_rounded_frame_time_keeps_every_frame():
+    """A 30 fps file whose frame time was written with 8 decimals (30.000003 Hz) is 30 fps: read
+    back it keeps its frames unchanged, and a span a hair short of its last frame still ends on it."""
+    rate = 1.0 / float(f"{1.0 / 30.0:.8f}")
+    assert rate != 30.0
+    x = np.random.default_rng(0).normal(size=(703, 3))
+    assert resample_positions(x, rate, 30.0) is x
+    assert len(output_times(703, rate, 30.0)) == 703  # (702 / rate) * 30 = 701.99993
+    assert len(output_times(703, 30.0 + 3e-2, 30.0)) == 702  # a real rate difference still counts
+
+
 def test_downsampling_is_anti_aliased():
     t = np.arange(1200) / 120.0
     alias = np.sin(2 * np.pi * 29.0 * t)  # would alias to 1 Hz at 30 fps

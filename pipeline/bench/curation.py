@@ -1,8 +1,11 @@
 """Benchmark ``curation``: ingest + curation throughput per source, one core, one thread, with the real
 samples of ``$PHUMA_SHARED/motions`` (default ``../shared``) and the synthetic source, and the
 dask speed-up of 2 workers over 1. Each source runs in a fresh process (so peak memory is that
-source's own), repeatedly until ``--min-seconds`` of work, writing its Parquet shards to a
-temporary directory exactly as the stages do. Frames per second count canonical 30 fps frames
+source's own), writing its Parquet shards to a temporary directory exactly as the stages do:
+one first pass, timed apart (``first_pass_s``: the process's first use of its code paths and of
+fresh memory, which on this kind of VM costs up to a second for the first tens of MB a process
+touches), then repeatedly until ``--min-seconds`` of work, the throughput a long-running stage
+worker has. Frames per second count canonical 30 fps frames
 ("out") and source frames ("in"); body-model loading is timed apart from the per-frame work,
 and the share of the work spent encoding and reading Parquet is reported beside it.
 """
@@ -85,7 +88,7 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
     load_s = time.perf_counter() - loaded
     baseline = _rss_mb()
     totals = {"ingest_s": 0.0, "curate_s": 0.0, "repeats": 0}
-    parquet.update(encode=0.0, read=0.0)
+    first_pass_s = None
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         while totals["ingest_s"] + totals["curate_s"] < min_seconds or totals["repeats"] == 0:
@@ -98,6 +101,10 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
             cured = [curate_shard(t) for t in curate_tasks(cfg, source, sorted(human.glob("part-*.parquet")),
                                                           curated, report)]
             end = time.perf_counter()
+            if first_pass_s is None:  # not counted in the throughput, nor in the Parquet share
+                first_pass_s = end - start
+                parquet.update(encode=0.0, read=0.0)
+                continue
             totals["ingest_s"] += middle - start
             totals["curate_s"] += end - middle
             totals["repeats"] += 1
@@ -110,7 +117,7 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
         "chunks": sum(r.chunks for r in cured), "kept_chunks": sum(r.kept_chunks for r in cured),
         "rejects": rejects, "repeats": totals["repeats"],
         "ingest_s": totals["ingest_s"] / totals["repeats"], "curate_s": totals["curate_s"] / totals["repeats"],
-        "model_load_s": load_s,
+        "model_load_s": load_s, "first_pass_s": first_pass_s,
         "parquet_encode_s": parquet["encode"] / totals["repeats"],
         "parquet_read_s": parquet["read"] / totals["repeats"],
         "peak_rss_mb": _rss_mb(), "rss_over_baseline_mb": _rss_mb() - baseline,
@@ -198,7 +205,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         print(f"{source:16s} {row['frames_out']:8d} frames  ingest {row['ingest_fps_out']:9.0f}/s  "
               f"curate {row['curate_fps_out']:9.0f}/s  total {row['fps_out_per_core']:9.0f} out/s "
               f"({row['fps_in_per_core']:9.0f} in/s)  parquet {row['parquet_share']:4.0%}  "
-              f"peak {row['peak_rss_mb']:6.0f} MB  "
+              f"peak {row['peak_rss_mb']:6.0f} MB  first pass {row['first_pass_s']:.2f} s  "
               f"contact F1 {row['contact_validation']['f1'] or float('nan'):.3f}", flush=True)
     result = {"benchmark": "curation", "machine": machine(), "sources": rows}
     if args.workers:

@@ -5,7 +5,10 @@ Every clip of a BVH source (default: the CMU samples) is read as usual, then wri
 only as the foot's End Site, centimetres, a 0.5 s T-pose lead-in), read back through that
 dialect's plain map (the skeleton checks calibrate the pelvis and cut the lead-in), and both
 versions are curated and retargeted with PhySINK. Reported per robot: every quality figure of
-both and their difference in percentage points; the goal is at most 1 point on each.
+both and their difference in percentage points (the goal is at most 1 point on each), and the
+difference over the chunks both versions kept (a chunk is the same chunk when it starts at the
+same frame of the same clip), which separates the retargeting's difference from curation's
+(a chunk near a criterion's threshold may be kept in one version only).
 
     python -m pipeline.bench dialect [--robots g1,h1_2] [--clips N] [--json out.json]
 """
@@ -27,13 +30,13 @@ FIGURES = ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetrat
            "non_floating_planted", "non_penetration_planted", "non_skating_planted", "non_skating_all_contact")
 
 
-def retarget_clips(motions, robot_name: str, cfg, source: str) -> dict[str, float]:
-    """PhySINK's aggregate quality on ``motions`` (canonical clips of ``source``) for one robot,
-    curated here with the source's curation settings."""
+def retarget_chunks(motions, robot_name: str, cfg, source: str) -> dict[tuple[str, int], dict[str, float]]:
+    """PhySINK's quality per kept chunk, keyed by (clip id, first frame), on ``motions``
+    (canonical clips of ``source``) for one robot, curated here with the source's curation
+    settings."""
     from pipeline.config import build
     from pipeline.curation.curate import curate_clip
     from pipeline.curation.shards import curation_config
-    from pipeline.retarget.metrics import aggregate
     from pipeline.retarget.run import RetargetConfig, Retargeter
     from pipeline.robots.config import RobotConfig
     from pipeline.robots.model import load_robot
@@ -42,15 +45,22 @@ def retarget_clips(motions, robot_name: str, cfg, source: str) -> dict[str, floa
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     robot = load_robot(build(RobotConfig, OmegaConf.to_container(cfg.robots[robot_name], resolve=True)))
     rt = Retargeter(robot, config)
-    rows = []
+    rows = {}
     for motion in motions:
         for chunk in curate_clip(motion, curation).chunks:
             if chunk.kept:
                 m = chunk.motion
                 result = rt.run(config.method, m.joints.astype(np.float64), m.foot_points.astype(np.float64),
                                 chunk.labels, m.fps, chunk.planted)
-                rows.append(result.quality.as_dict())
-    return aggregate(rows)
+                rows[(motion.clip_id, chunk.start)] = result.quality.as_dict()
+    return rows
+
+
+def retarget_clips(motions, robot_name: str, cfg, source: str) -> dict[str, float]:
+    """PhySINK's aggregate quality over every kept chunk (:func:`retarget_chunks`)."""
+    from pipeline.retarget.metrics import aggregate
+
+    return aggregate(list(retarget_chunks(motions, robot_name, cfg, source).values()))
 
 
 def reexported(motions, dialect, tmp: Path, options, lead_in_s: float = 0.5):
@@ -84,11 +94,20 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
     result: dict[str, Any] = {"source": source, "clips": [c for _, c in files], "dialect": dialect.name,
                               "calibrations": sorted({f"{f.check}: {f.severity}" for m in other for f in m.checks
                                                       if f.severity != "ok"}), "robots": {}}
+    from pipeline.retarget.metrics import aggregate
+
     for robot in robots:
-        a, b = retarget_clips(original, robot, cfg, source), retarget_clips(other, robot, cfg, source)
-        result["robots"][robot] = {"original": {k: a[k] for k in FIGURES}, "reexported": {k: b[k] for k in FIGURES},
-                                   "difference_points": {k: b[k] - a[k] for k in FIGURES},
-                                   "chunks": [a["clips"], b["clips"]]}
+        rows_a, rows_b = retarget_chunks(original, robot, cfg, source), retarget_chunks(other, robot, cfg, source)
+        both = sorted(set(rows_a) & set(rows_b))
+        a, b = aggregate(list(rows_a.values())), aggregate(list(rows_b.values()))
+        ca, cb = aggregate([rows_a[k] for k in both]), aggregate([rows_b[k] for k in both])
+        result["robots"][robot] = {
+            "original": {k: a[k] for k in FIGURES}, "reexported": {k: b[k] for k in FIGURES},
+            "difference_points": {k: b[k] - a[k] for k in FIGURES}, "chunks": [len(rows_a), len(rows_b)],
+            "only_original": [f"{c}@{t}" for c, t in sorted(set(rows_a) - set(rows_b))],
+            "only_reexported": [f"{c}@{t}" for c, t in sorted(set(rows_b) - set(rows_a))],
+            "common_chunks": len(both),
+            "common_difference_points": {k: cb[k] - ca[k] for k in FIGURES}}
     return result
 
 
@@ -101,10 +120,13 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     print(f"{len(result['clips'])} clips of {result['source']} re-exported as {result['dialect']}; "
           f"calibrated: {', '.join(result['calibrations']) or 'nothing'}")
     for robot, entry in result["robots"].items():
-        print(f"{robot}: chunks {entry['chunks'][0]} / {entry['chunks'][1]}")
+        print(f"{robot}: chunks {entry['chunks'][0]} / {entry['chunks'][1]}, {entry['common_chunks']} kept by both "
+              f"(only the original: {', '.join(entry['only_original']) or 'none'}; only the re-export: "
+              f"{', '.join(entry['only_reexported']) or 'none'}); columns: original, re-export, difference, "
+              f"difference on the chunks both kept")
         for k in FIGURES:
             print(f"  {k:26s} {entry['original'][k]:6.1f} {entry['reexported'][k]:6.1f}  "
-                  f"{entry['difference_points'][k]:+5.1f}")
+                  f"{entry['difference_points'][k]:+5.1f}  {entry['common_difference_points'][k]:+5.1f}")
     return result
 
 
