@@ -54,12 +54,17 @@ COUNT_TOLERANCE = 1e-3
 
 
 def same_rate(fps_in: float, fps_out: float) -> bool:
+    """Whether two frame rates (Hz) are one rate (:data:`SAME_RATE`): a signal at ``fps_in`` is
+    then passed through unchanged."""
     return abs(fps_in - fps_out) <= SAME_RATE * fps_out
 
 
 def output_times(num_frames: int, fps_in: float, fps_out: float) -> np.ndarray:
     """Times (s) of output frames covering the input span ``[0, (num_frames - 1) / fps_in]``
-    (the last may lie up to :data:`COUNT_TOLERANCE` frames past it)."""
+    (the last may lie up to :data:`COUNT_TOLERANCE` frames past it); at the same rate
+    (:func:`same_rate`) the input's own ``num_frames`` frames, as the resamplers return them."""
+    if same_rate(fps_in, fps_out):
+        return np.arange(num_frames) / fps_out
     span = (num_frames - 1) / fps_in
     count = int(np.floor(span * fps_out + COUNT_TOLERANCE)) + 1
     return np.arange(count) / fps_out

@@ -194,32 +194,44 @@ def test_joint_limits_hold_exactly(g1, standing):
     assert np.all(held.joints >= robot.lower) and np.all(held.joints <= robot.upper)
 
 
-def test_joints_that_move_no_point_are_left_out_of_the_solve_and_held(g1, h1_2):
-    """The H1-2's wrist yaws move no robot point (its hand points sit on the wrist pitch links):
-    they are not solver variables, and the solve holds them at the start while the rest of the
-    arm follows the targets. Every G1 joint moves a point and is a variable."""
+def test_joints_that_move_no_point_are_left_out_of_the_solve_exactly(g1, h1_2):
+    """The H1-2's elbow rolls, wrist pitches and yaws move no robot point (its wrist points sit
+    at the wrist pitch origins, on the elbow roll axes) and the 29-DoF G1's wrists none: they are
+    not solver variables. Solving the H1-2 for every joint gives the same trajectory, the arms
+    following the targets and the held joints at the default pose, to round-off. Every joint of
+    the 23-DoF G1 moves a point."""
     targets, x0 = _standing(h1_2)
     robot = h1_2.robot
-    problem = Problem(robot, h1_2.kin, targets, h1_2.config.weights("physink"), SolverSettings())
+    weights = h1_2.config.weights("physink")
+    problem = Problem(robot, h1_2.kin, targets, weights, SolverSettings())
     held = sorted(set(robot.joint_names) - {robot.joint_names[j] for j in problem.free_joints})
-    assert held == ["left_wrist_yaw_joint", "right_wrist_yaw_joint"]
-    assert problem.vars_per_frame == 6 + robot.num_joints - 2
+    assert held == sorted(f"{side}_{joint}_joint" for side in ("left", "right")
+                          for joint in ("elbow_roll", "wrist_pitch", "wrist_yaw"))
+    assert problem.vars_per_frame == 6 + robot.num_joints - 6
     wrist = [robot.joint_names.index(n) for n in held]
     twisted = x0.joints.copy()
     twisted[:, wrist] += 0.7
     q = lambda joints: robot.configuration(x0.root_pos, x0.root_rot, joints)  # noqa: E731
-    assert np.array_equal(h1_2.kin.points(q(twisted)), h1_2.kin.points(q(x0.joints)))
-    # the targets raise the arms: the free arm joints move, the wrist yaws stay where they started
+    assert np.abs(h1_2.kin.points(q(twisted)) - h1_2.kin.points(q(x0.joints))).max() < 1e-12
+    # the targets raise the arms; the start has the held joints off the default pose
     shoulder = [robot.joint_names.index(n) for n in ("left_shoulder_pitch_joint", "right_shoulder_pitch_joint")]
     raised = x0.joints.copy()
     raised[:, shoulder] -= 0.5
     points = h1_2.kin.points(q(raised))
     moved = dataclasses.replace(targets, keypoints=points[:, robot.keypoint_points],
                                 bones=points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]])
-    x, _ = solve(Problem(robot, h1_2.kin, moved, problem.weights, problem.settings), x0)
+    start = RobotTrajectory(x0.root_pos, x0.root_rot, twisted)
+    x, _ = solve(Problem(robot, h1_2.kin, moved, weights, problem.settings), start)
+    every = Problem(robot, h1_2.kin, moved, weights, problem.settings, free_joints=np.arange(robot.num_joints))
+    full, _ = solve(every, RobotTrajectory(x0.root_pos, x0.root_rot, x0.joints))
     assert np.abs(x.joints[:, shoulder] - x0.joints[:, shoulder]).min() > 0.3
-    assert np.array_equal(x.joints[:, wrist], x0.joints[:, wrist])
-    g1_problem = Problem(g1.robot, g1.kin, _standing(g1)[0], g1.config.weights("physink"), SolverSettings())
+    assert np.array_equal(x.joints[:, wrist], x0.joints[:, wrist])  # the default pose
+    assert np.abs(full.joints - x.joints).max() < 1e-6 and np.abs(full.root_pos - x.root_pos).max() < 1e-6
+    g1_29 = _retargeter("g1_29dof")
+    g1_29_problem = Problem(g1_29.robot, g1_29.kin, _standing(g1_29)[0], weights, SolverSettings())
+    assert sorted(set(g1_29.robot.joint_names) - {g1_29.robot.joint_names[j] for j in g1_29_problem.free_joints}) \
+        == sorted(f"{side}_wrist_{axis}_joint" for side in ("left", "right") for axis in ("roll", "pitch", "yaw"))
+    g1_problem = Problem(g1.robot, g1.kin, _standing(g1)[0], weights, SolverSettings())
     assert len(g1_problem.free_joints) == g1.robot.num_joints
 
 

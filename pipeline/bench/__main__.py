@@ -12,7 +12,9 @@ quality on this machine; they are never part of the tests.
 * ``profile``: one PhySINK Levenberg-Marquardt iteration's time by part (Pinocchio, banded
   Cholesky, terms, assembly, loop) (:mod:`pipeline.bench.profile`);
 * ``dialect``: the CMU samples re-exported into another BVH dialect and read back through its
-  plain map retarget as the originals do (:mod:`pipeline.bench.dialect`).
+  plain map retarget as the originals do (:mod:`pipeline.bench.dialect`);
+* ``floating``: the contact frames where PhySINK leaves a sole above the floor, with the
+  target, hip and joint-limit figures that explain them (:mod:`pipeline.bench.floating`).
 """
 
 from __future__ import annotations
@@ -22,10 +24,10 @@ import json
 import os
 import sys
 
-from pipeline.bench import curation, dialect, profile, retarget, scale, sim
+from pipeline.bench import curation, dialect, floating, profile, retarget, scale, sim
 
 BENCHMARKS = {"curation": curation, "retarget": retarget, "sim": sim, "scale": scale, "dialect": dialect,
-              "profile": profile}
+              "profile": profile, "floating": floating}
 
 
 def main(argv: list[str]) -> None:

@@ -30,10 +30,11 @@ FIGURES = ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetrat
            "non_floating_planted", "non_penetration_planted", "non_skating_planted", "non_skating_all_contact")
 
 
-def retarget_chunks(motions, robot_name: str, cfg, source: str) -> dict[tuple[str, int], dict[str, float]]:
-    """PhySINK's quality per kept chunk, keyed by (clip id, first frame), on ``motions``
-    (canonical clips of ``source``) for one robot, curated here with the source's curation
-    settings."""
+def retarget_chunks(motions, robot_name: str, cfg,
+                    source: str) -> tuple[dict[tuple[str, int], dict[str, float]], dict[tuple[str, int], str]]:
+    """PhySINK's quality per kept chunk and the criteria that rejected each other chunk, both
+    keyed by (clip id, first frame), on ``motions`` (canonical clips of ``source``) for one
+    robot, curated here with the source's curation settings."""
     from pipeline.config import build
     from pipeline.curation.curate import curate_clip
     from pipeline.curation.shards import curation_config
@@ -45,22 +46,25 @@ def retarget_chunks(motions, robot_name: str, cfg, source: str) -> dict[tuple[st
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     robot = load_robot(build(RobotConfig, OmegaConf.to_container(cfg.robots[robot_name], resolve=True)))
     rt = Retargeter(robot, config)
-    rows = {}
+    rows, rejected = {}, {}
     for motion in motions:
         for chunk in curate_clip(motion, curation).chunks:
-            if chunk.kept:
-                m = chunk.motion
-                result = rt.run(config.method, m.joints.astype(np.float64), m.foot_points.astype(np.float64),
-                                chunk.labels, m.fps, chunk.planted)
-                rows[(motion.clip_id, chunk.start)] = result.quality.as_dict()
-    return rows
+            key = (motion.clip_id, chunk.start)
+            if not chunk.kept:
+                rejected[key] = ",".join(chunk.reasons)
+                continue
+            m = chunk.motion
+            result = rt.run(config.method, m.joints.astype(np.float64), m.foot_points.astype(np.float64),
+                            chunk.labels, m.fps, chunk.planted)
+            rows[key] = result.quality.as_dict()
+    return rows, rejected
 
 
 def retarget_clips(motions, robot_name: str, cfg, source: str) -> dict[str, float]:
     """PhySINK's aggregate quality over every kept chunk (:func:`retarget_chunks`)."""
     from pipeline.retarget.metrics import aggregate
 
-    return aggregate(list(retarget_chunks(motions, robot_name, cfg, source).values()))
+    return aggregate(list(retarget_chunks(motions, robot_name, cfg, source)[0].values()))
 
 
 def reexported(motions, dialect, tmp: Path, options, lead_in_s: float = 0.5):
@@ -96,18 +100,26 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
                                                       if f.severity != "ok"}), "robots": {}}
     from pipeline.retarget.metrics import aggregate
 
+    def figures(rows: list[dict[str, float]]) -> dict[str, float]:
+        pooled = aggregate(rows)
+        return {k: pooled.get(k, float("nan")) for k in FIGURES}
+
+    def only(rows: dict, other_rejected: dict) -> list[str]:
+        """Chunks one version kept and the other rejected, with the other's reasons."""
+        return [f"{c}@{t} ({other_rejected.get((c, t), 'not cut there')})" for c, t in sorted(rows)]
+
     for robot in robots:
-        rows_a, rows_b = retarget_chunks(original, robot, cfg, source), retarget_chunks(other, robot, cfg, source)
+        (rows_a, rejected_a), (rows_b, rejected_b) = (retarget_chunks(original, robot, cfg, source),
+                                                      retarget_chunks(other, robot, cfg, source))
         both = sorted(set(rows_a) & set(rows_b))
-        a, b = aggregate(list(rows_a.values())), aggregate(list(rows_b.values()))
-        ca, cb = aggregate([rows_a[k] for k in both]), aggregate([rows_b[k] for k in both])
+        a, b = figures(list(rows_a.values())), figures(list(rows_b.values()))
+        ca, cb = figures([rows_a[k] for k in both]), figures([rows_b[k] for k in both])
         result["robots"][robot] = {
-            "original": {k: a[k] for k in FIGURES}, "reexported": {k: b[k] for k in FIGURES},
-            "difference_points": {k: b[k] - a[k] for k in FIGURES}, "chunks": [len(rows_a), len(rows_b)],
-            "only_original": [f"{c}@{t}" for c, t in sorted(set(rows_a) - set(rows_b))],
-            "only_reexported": [f"{c}@{t}" for c, t in sorted(set(rows_b) - set(rows_a))],
-            "common_chunks": len(both),
-            "common_difference_points": {k: cb[k] - ca[k] for k in FIGURES}}
+            "original": a, "reexported": b, "difference_points": {k: b[k] - a[k] for k in FIGURES},
+            "chunks": [len(rows_a), len(rows_b)],
+            "only_original": only({k: v for k, v in rows_a.items() if k not in rows_b}, rejected_b),
+            "only_reexported": only({k: v for k, v in rows_b.items() if k not in rows_a}, rejected_a),
+            "common_chunks": len(both), "common_difference_points": {k: cb[k] - ca[k] for k in FIGURES}}
     return result
 
 

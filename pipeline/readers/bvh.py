@@ -124,6 +124,25 @@ def _parse_hierarchy(lines: list[str], path: str) -> tuple[list[BvhJoint], int]:
     raise InputError(path, "no MOTION section (file truncated?)")
 
 
+def frame_rate(frame_time: str) -> float:
+    """The frame rate (Hz) of a BVH ``Frame Time`` (s) as written: a whole rate when the written
+    time is ``1 / rate`` rounded to its printed decimals (``.0083333`` is 120 Hz, not 120.0005;
+    ``0.0333333`` is 30 Hz), else ``1 / time`` (``0.0333667`` stays 29.97 Hz). Raises
+    ``ValueError`` for a time that is not a positive finite number."""
+    seconds = float(frame_time)
+    if not (seconds > 0 and np.isfinite(seconds)):
+        raise ValueError(f"unsupported frame time {frame_time!r}")
+    rate = 1.0 / seconds
+    mantissa = frame_time.strip().lower()
+    if "e" in mantissa or "." not in mantissa:
+        return rate
+    decimals = len(mantissa.split(".", 1)[1])
+    whole = round(rate)
+    if whole > 0 and abs(1.0 / whole - seconds) <= 0.5 * 10.0**-decimals * (1.0 + 1e-9):
+        return float(whole)
+    return rate
+
+
 def _header_value(line: str, label: str, path: str) -> str:
     head, _, value = line.partition(":")
     if head.strip().lower() != label:
@@ -147,11 +166,10 @@ def read_bvh(path: str | Path) -> BvhFile:
         raise InputError(path, "MOTION section lacks 'Frames:' / 'Frame Time:'")
     try:
         frames = int(_header_value(header[0], "frames", path))
-        frame_time = float(_header_value(header[1], "frame time", path))
+        frame_time = _header_value(header[1], "frame time", path)
+        rate = frame_rate(frame_time)
     except ValueError as exc:
         raise InputError(path, f"malformed MOTION header: {exc}") from exc
-    if frame_time <= 0 or not np.isfinite(frame_time):
-        raise InputError(path, f"unsupported frame time {frame_time}")
     data_start = lines.index(header[1], i) + 1
     values = _parse_numbers(lines[data_start:], path)
     channels = sum(len(j.channels) for j in joints)
@@ -161,7 +179,7 @@ def read_bvh(path: str | Path) -> BvhFile:
         found = values.size / channels
         raise InputError(path, f"motion data holds {found:g} frames of {channels} channels, header "
                                f"says {frames} (truncated or malformed file)")
-    return BvhFile(joints, values.reshape(frames, channels), 1.0 / frame_time)
+    return BvhFile(joints, values.reshape(frames, channels), rate)
 
 
 def _parse_numbers(lines: list[str], path: str) -> np.ndarray:

@@ -3,10 +3,12 @@
 Unknowns per frame ``t``: root position ``p_t`` (world, m), root orientation ``R_t`` (updated as
 ``R_t exp(delta_t)``, ``delta_t`` in the root frame) and the angles ``q_t`` (rad) of the
 ``free_joints``; ``vars_per_frame = 6 + len(free_joints)``, frame-major. The free joints are those
-that move some robot point: a joint that moves none (the H1-2's wrist yaw; the fingers of a
-robot hand) is seen only by the posture, smoothness and speed terms, whose optimum from the
-start (the constant default pose) is the start itself, so it is held there and the solve is
-smaller (the banded Cholesky costs ``vars_per_frame**3`` per frame). The objective is the list of terms in
+that move some robot point (``RobotModel.point_support``). A joint that moves none (the H1-2's
+elbow rolls, wrist pitches and yaws, whose axes run through the wrist points or lie beyond
+them; the 29-DoF G1's wrists; the fingers of a robot hand) is seen only by the posture,
+smoothness and speed terms, whose optimum is the constant default pose: :func:`solve` holds it
+there (with a zero posture weight, where it starts), and the solve is smaller (the banded
+Cholesky costs ``vars_per_frame**3`` per frame). The objective is the list of terms in
 :mod:`pipeline.retarget.terms` with the :class:`Weights` below (a zero weight removes a term);
 every residual touches at most three consecutive frames, so the Gauss-Newton matrix is
 block-banded (:mod:`pipeline.retarget.normal_equations`) and each step is one banded Cholesky
@@ -109,14 +111,16 @@ class Problem:
     """The PhySINK objective of one chunk for one robot."""
 
     def __init__(self, robot: RobotModel, kin: Kinematics, targets: Targets, weights: Weights,
-                 settings: SolverSettings) -> None:
+                 settings: SolverSettings, free_joints: np.ndarray | None = None) -> None:
+        """``free_joints``: indices of the joints solved for (default: those that move a point)."""
         self.robot, self.kin, self.targets = robot, kin, targets
         self.weights, self.settings = weights, settings
         self.frames = targets.num_frames
-        self.free_joints = np.flatnonzero(robot.point_support[:, 6:].any(axis=0))
+        self.free_joints = (np.flatnonzero(robot.point_support[:, 6:].any(axis=0)) if free_joints is None
+                            else np.asarray(free_joints, dtype=int))
         self.columns = np.concatenate([np.arange(6), 6 + self.free_joints])  # of Pinocchio's nv
-        self.num_joints = len(self.free_joints)
-        self.vars_per_frame = 6 + self.num_joints
+        self.num_free_joints = len(self.free_joints)
+        self.vars_per_frame = 6 + self.num_free_joints
         self.dt = 1.0 / targets.fps
         contacts = targets.contacts
         # grounded regions (T, 4): the planted ones and, with ``ground_touch_m``, those whose
@@ -143,7 +147,7 @@ class Problem:
         return Iterate(x, points, jac, self.robot.bone_points)
 
     def free(self, joints: np.ndarray) -> np.ndarray:
-        """The free joints' columns (..., num_joints) of per-joint values (..., n)."""
+        """The free joints' columns (..., num_free_joints) of per-joint values (..., n)."""
         return joints[..., self.free_joints]
 
     def blocks(self, it: Iterate, irls: dict[str, np.ndarray], temporal: bool) -> list[Blocks]:
@@ -242,11 +246,16 @@ class PhysinkInfo(SolveInfo):
 
 def solve(problem: Problem, start: RobotTrajectory) -> tuple[RobotTrajectory, PhysinkInfo]:
     """PhySINK from ``start``: frame-wise iterations, the banded iterations, and, with the speed
-    limits on, the exact joint-speed projection."""
+    limits on, the exact joint-speed projection. The joints that are not free are set to the
+    default pose when the posture term is on (their optimum) and kept as ``start`` has them
+    otherwise (no term moves them)."""
     clock = time.perf_counter()
     x = start.copy()
     info = PhysinkInfo()
     weights, settings = problem.weights, problem.settings
+    if weights.posture:
+        held = np.setdiff1d(np.arange(problem.robot.num_joints), problem.free_joints)
+        x.joints[:, held] = problem.default_pose[held]
     if weights.limits:
         clipped = np.clip(x.joints, problem.robot.lower, problem.robot.upper)
         info.box_shift = float(np.abs(clipped - x.joints).max(initial=0.0))

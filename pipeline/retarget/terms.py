@@ -143,9 +143,10 @@ def keypoint(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Bloc
 
 
 def posture(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Blocks | None:
-    """Beyond the paper: a weak pull of every joint to the default pose. Joints the keypoints
-    and bones hardly see (a forearm's twist, elbow roll on the H1-2) are otherwise free in each
-    frame, jump between frames, and cost the speed limits and smoothness many iterations."""
+    """Beyond the paper: a weak pull of every free joint to the default pose. Joints the
+    keypoints and bones hardly see (a forearm's twist) are otherwise free in each frame, jump
+    between frames, and cost the speed limits and smoothness many iterations; the joints that
+    move no point at all are held at the default pose (:func:`pipeline.retarget.physink.solve`)."""
     weight = problem.weights.posture
     if not weight:
         return None
@@ -253,7 +254,7 @@ def smoothness(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Bl
     acc = np.concatenate([root[2:] - 2 * root[1:-1] + root[:-2], np.zeros((problem.frames - 2, 3)),
                           joints[2:] - 2 * joints[1:-1] + joints[:-2]], axis=1)
     sqrt_weight = np.sqrt(np.concatenate([np.full(3, weights.smooth_root), np.zeros(3),
-                                          np.full(problem.num_joints, weights.smooth_joint)]))
+                                          np.full(problem.num_free_joints, weights.smooth_joint)]))
     return StencilBlocks(acc * sqrt_weight, sqrt_weight)
 
 

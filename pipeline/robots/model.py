@@ -82,6 +82,33 @@ class RobotModel:
         return np.concatenate([root_pos, wxyz_to_xyzw(matrix_to_quat(root_rot)), joints], axis=-1)
 
 
+def _point_support(model: pin.Model, joints: np.ndarray, offsets: np.ndarray, lower: np.ndarray,
+                   upper: np.ndarray, samples: int = 8, tolerance: float = 1e-9) -> np.ndarray:
+    """(P, nv) bool: the velocity coordinates that move each point (on joint ``joints[i]`` at
+    ``offsets[i]`` in its frame). A coordinate must be on the point's kinematic chain and move it
+    at one of ``samples`` configurations (the root upright at the origin, the joints at fixed
+    pseudo-random angles within ``lower``/``upper``, rad): a joint whose axis runs through every
+    point below it (a wrist pitch joint whose only point is at its own origin, an elbow roll
+    whose axis runs through that point) moves none of them anywhere, and no point term sees it."""
+    chain = np.zeros((len(joints), model.nv), dtype=bool)
+    for i, joint in enumerate(joints):
+        for j in model.supports[int(joint)]:
+            if j > 0:
+                chain[i, model.idx_vs[j]:model.idx_vs[j] + model.nvs[j]] = True
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    moved = np.zeros_like(chain)
+    for _ in range(samples):
+        q = np.concatenate([[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], rng.uniform(lower, upper)])
+        pin.computeJointJacobians(model, data, q)
+        for i, joint in enumerate(joints):
+            placement = data.oMi[int(joint)]
+            point = placement.rotation @ offsets[i] + placement.translation
+            jac = data.J[:3] - np.cross(point, data.J[3:].T).T  # J_lin - [p]x J_ang, world frame
+            moved[i] |= np.abs(jac).max(axis=0) > tolerance
+    return chain & moved
+
+
 def load_robot(config: RobotConfig) -> RobotModel:
     """Build the Pinocchio model (free base) from the MJCF and resolve the correspondences."""
     path = mjcf_path(config)
@@ -116,11 +143,7 @@ def load_robot(config: RobotConfig) -> RobotModel:
         frame = frame_of(point.link, f"point {pname!r}")
         joint_ids.append(frame.parentJoint)
         offsets.append(frame.placement.act(np.asarray(point.offset, dtype=np.float64)))
-    support = np.zeros((len(point_names), model.nv), dtype=bool)
-    for i, joint in enumerate(joint_ids):
-        for j in model.supports[joint]:
-            if j > 0:
-                support[i, model.idx_vs[j]:model.idx_vs[j] + model.nvs[j]] = True
+    support = _point_support(model, np.array(joint_ids), np.array(offsets), lower, upper)
 
     def point(name: str) -> int:
         if name not in config.points:
