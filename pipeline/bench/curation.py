@@ -2,10 +2,9 @@
 samples of ``$PHUMA_SHARED/motions`` (default ``../shared``) and the synthetic source, and the
 dask speed-up of 2 workers over 1. Each source runs in a fresh process (so peak memory is that
 source's own), writing its Parquet shards to a temporary directory exactly as the stages do:
-one first pass, timed apart (``first_pass_s``: the process's first use of its code paths and of
-fresh memory, which on this kind of VM costs up to a second for the first tens of MB a process
-touches), then repeatedly until ``--min-seconds`` of work, the throughput a long-running stage
-worker has. Frames per second count canonical 30 fps frames
+one first pass, timed apart (``first_pass_s``: the process's first use of its code paths and
+its first allocations), then repeatedly until ``--min-seconds`` of work, the throughput a
+long-running stage worker has. Frames per second count canonical 30 fps frames
 ("out") and source frames ("in"); body-model loading is timed apart from the per-frame work,
 and the share of the work spent encoding and reading Parquet is reported beside it.
 """
