@@ -62,7 +62,8 @@ def same_rate(fps_in: float, fps_out: float) -> bool:
 def output_times(num_frames: int, fps_in: float, fps_out: float) -> np.ndarray:
     """Times (s) of output frames covering the input span ``[0, (num_frames - 1) / fps_in]``
     (the last may lie up to :data:`COUNT_TOLERANCE` frames past it); at the same rate
-    (:func:`same_rate`) the input's own ``num_frames`` frames, as the resamplers return them."""
+    (:func:`same_rate`) the input's own ``num_frames`` frames, as the resamplers return them
+    (the last then up to ``SAME_RATE * num_frames`` frames past the span)."""
     if same_rate(fps_in, fps_out):
         return np.arange(num_frames) / fps_out
     span = (num_frames - 1) / fps_in

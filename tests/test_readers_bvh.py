@@ -43,11 +43,11 @@ def check_plausible_human(m):
 def test_cmu_bvh_dialects_are_detected_and_read(motions_dir, options, name, dialect):
     path = motions_dir / "cmu_bvh" / f"{name}.bvh"
     raw = read_bvh(path)
-    assert np.isclose(raw.fps, 120.0, rtol=1e-4)
+    assert raw.fps == 120.0  # "Frame Time: .0083333" is 120 Hz (frame_rate)
     chosen = choose_skeleton_map(raw.names, options.skeleton_maps, "auto", "bvh", str(path))
     assert chosen.name == dialect
     m = read_bvh_motion(path, name, options)
-    assert m.fps == 30.0 and np.isclose(m.source_fps, 120.0, rtol=1e-4)
+    assert m.fps == 30.0 and m.source_fps == 120.0
     # CMU's MotionBuilder-dialect files open on one T-pose frame, which ingest cuts off
     lead_in = {f.check: f for f in m.checks}["lead_in"]
     trimmed = round(lead_in.value * raw.fps)  # source frames
@@ -222,3 +222,17 @@ def test_joint_arrays_refuse_points_in_joint_frames():
     data["joints"]["left_foot"] = {"joint": "left_ankle", "offset": [0.0, "twelve", 0.1]}
     with pytest.raises(ValueError, match="non-numeric-offset.*three numbers"):
         parse_skeleton_map(data, "non-numeric-offset")
+
+
+def test_a_frame_time_rounded_to_its_decimals_is_a_whole_rate():
+    from pipeline.readers.bvh import frame_rate
+
+    assert frame_rate(".0083333") == 120.0 and frame_rate("0.0333333") == 30.0  # CMU, 7 decimals
+    assert frame_rate("0.033333") == 30.0 and frame_rate("0.03333333") == 30.0 and frame_rate(" 0.5 ") == 2.0
+    assert abs(frame_rate("0.0333667") - 29.97) < 1e-3  # NTSC stays NTSC
+    assert frame_rate("0.0334") != 30.0  # 29.94 Hz written with 4 decimals is not 30
+    assert frame_rate("0.017") == 1.0 / 0.017  # 59 and 60 Hz both print as 0.017: no whole rate
+    assert frame_rate("0.03") == 1.0 / 0.03  # 32 to 34 Hz all print as 0.03
+    assert frame_rate("8.3333e-3") == 1.0 / 8.3333e-3  # no printed decimals to go by
+    with pytest.raises(ValueError):
+        frame_rate("0")

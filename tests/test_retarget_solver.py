@@ -227,6 +227,15 @@ def test_joints_that_move_no_point_are_left_out_of_the_solve_exactly(g1, h1_2):
     assert np.abs(x.joints[:, shoulder] - x0.joints[:, shoulder]).min() > 0.3
     assert np.array_equal(x.joints[:, wrist], x0.joints[:, wrist])  # the default pose
     assert np.abs(full.joints - x.joints).max() < 1e-6 and np.abs(full.root_pos - x.root_pos).max() < 1e-6
+    assert np.abs(full.root_rot - x.root_rot).max() < 1e-6
+    # without the posture term nothing moves the held joints: they stay as the start has them
+    # (clipped onto the joint box, as every start is)
+    loose = dataclasses.replace(weights, posture=0.0)
+    x_loose, _ = solve(Problem(robot, h1_2.kin, moved, loose, problem.settings), start)
+    assert np.array_equal(x_loose.joints[:, wrist], np.clip(twisted, robot.lower, robot.upper)[:, wrist])
+    assert not np.array_equal(x_loose.joints[:, wrist], x0.joints[:, wrist])
+    with pytest.raises(ValueError, match="every joint that moves a point"):
+        Problem(robot, h1_2.kin, moved, weights, problem.settings, free_joints=problem.free_joints[1:])
     g1_29 = _retargeter("g1_29dof")
     g1_29_problem = Problem(g1_29.robot, g1_29.kin, _standing(g1_29)[0], weights, SolverSettings())
     assert sorted(set(g1_29.robot.joint_names) - {g1_29.robot.joint_names[j] for j in g1_29_problem.free_joints}) \

@@ -118,3 +118,23 @@ def test_g1_layouts_23_and_29_carry_the_same_motion():
     assert set(dropped) == set(wrists) and np.allclose(back, q23[:, 7:] + 0.1)
     with pytest.raises(ValueError, match="already has"):
         convert_layout(q23[:, 7:], g1.joint_names, g29.joint_names, fill={"left_knee_joint": 0.3})
+
+
+def test_a_joint_moves_a_point_exactly_where_point_moves_says(robot):
+    """At random configurations (not the ones the model sampled), turning a joint moves some
+    robot point if and only if ``point_moves`` marks it: the H1-2's elbow rolls and wrist
+    pitches and yaws and the 29-DoF G1's wrists move none; every other joint moves one."""
+    rng = np.random.default_rng(7)
+    q = random_configurations(robot, 6, rng)
+    kin = Kinematics(robot)
+    base = kin.points(q)
+    moves = robot.point_moves[:, 6:].any(axis=0)
+    for j in range(robot.num_joints):
+        turned = q.copy()
+        turned[:, 7 + j] += 0.3
+        shift = np.abs(kin.points(turned) - base).max()
+        assert (shift > 1e-6) == moves[j], (robot.joint_names[j], shift)
+    assert np.array_equal(robot.point_moves, robot.point_moves & robot.point_support)
+    held = {"g1": [], "h1_2": [f"{s}_{j}_joint" for s in ("left", "right") for j in ("elbow_roll", "wrist_pitch", "wrist_yaw")],
+            "g1_29dof": [f"{s}_wrist_{a}_joint" for s in ("left", "right") for a in ("roll", "pitch", "yaw")]}
+    assert sorted(n for n, m in zip(robot.joint_names, moves) if not m) == sorted(held[robot.name])

@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 
 from pipeline.rotations import quat_to_matrix, rotvec_to_quat
 from pipeline.signal import (
@@ -54,18 +53,6 @@ def test_a_rounded_frame_time_keeps_every_frame():
     assert len(output_times(703, 30.0 + 3e-2, 30.0)) == 702  # a real rate difference still counts
     long = np.zeros((20_000, 3))  # same-rate passes through, and output_times agrees at any length
     assert len(resample_positions(long, rate, 30.0)) == len(output_times(20_000, rate, 30.0)) == 20_000
-
-
-def test_a_bvh_frame_time_rounded_to_its_decimals_is_a_whole_rate():
-    from pipeline.readers.bvh import frame_rate
-
-    assert frame_rate(".0083333") == 120.0 and frame_rate("0.0333333") == 30.0  # CMU, 7 decimals
-    assert frame_rate("0.033333") == 30.0 and frame_rate("0.03333333") == 30.0 and frame_rate("0.04") == 25.0
-    assert abs(frame_rate("0.0333667") - 29.97) < 1e-3  # NTSC stays NTSC
-    assert frame_rate("0.0334") != 30.0  # 29.94 Hz written with 4 decimals is not 30
-    assert frame_rate("8.3333e-3") == 1.0 / 8.3333e-3  # no printed decimals to go by
-    with pytest.raises(ValueError):
-        frame_rate("0")
 
 
 def test_downsampling_is_anti_aliased():

@@ -7,8 +7,8 @@ ground_band: 0.025         # re-grounding of the shape-adapted human (m)
 
 fidelity:                  # shared by sink, sink_* and physink (pipeline.retarget.physink.Weights)
   keypoint: 1.0            # global match, L1 (m)
-  posture: 0.02            # pull of every joint to the default pose (rad; beyond the paper: holds
-                           # joints the keypoints cannot see, such as a forearm twist)
+  posture: 0.02            # pull of every solved joint to the default pose (rad; beyond the paper:
+                           # steadies joints the keypoints hardly see, such as a shoulder yaw)
   bone_vector: 1.0         # local match, position (m)
   bone_direction: 0.3      # local match, direction
   smooth_root: 1.0         # second differences of the root position (m)

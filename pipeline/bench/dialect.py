@@ -104,9 +104,10 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
         pooled = aggregate(rows)
         return {k: pooled.get(k, float("nan")) for k in FIGURES}
 
-    def only(rows: dict, other_rejected: dict) -> list[str]:
-        """Chunks one version kept and the other rejected, with the other's reasons."""
-        return [f"{c}@{t} ({other_rejected.get((c, t), 'not cut there')})" for c, t in sorted(rows)]
+    def only(keys: set, other_rejected: dict) -> list[str]:
+        """Chunks one version kept and the other did not, with the other's rejection reasons
+        (or "not cut there" where the other has no chunk starting at that frame)."""
+        return [f"{c}@{t} ({other_rejected.get((c, t), 'not cut there')})" for c, t in sorted(keys)]
 
     for robot in robots:
         (rows_a, rejected_a), (rows_b, rejected_b) = (retarget_chunks(original, robot, cfg, source),
@@ -117,8 +118,8 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
         result["robots"][robot] = {
             "original": a, "reexported": b, "difference_points": {k: b[k] - a[k] for k in FIGURES},
             "chunks": [len(rows_a), len(rows_b)],
-            "only_original": only({k: v for k, v in rows_a.items() if k not in rows_b}, rejected_b),
-            "only_reexported": only({k: v for k, v in rows_b.items() if k not in rows_a}, rejected_a),
+            "only_original": only(set(rows_a) - set(rows_b), rejected_b),
+            "only_reexported": only(set(rows_b) - set(rows_a), rejected_a),
             "common_chunks": len(both), "common_difference_points": {k: cb[k] - ca[k] for k in FIGURES}}
     return result
 

@@ -4,10 +4,13 @@ PhySINK (the configured method) on the kept chunks of the shared samples, as
 ``python -m pipeline.bench retarget`` runs them, for each robot of ``--robots``. Every (frame,
 region) pair that fails the paper's non-floating test (a contact label, the robot's sole point
 more than 1 cm up, :mod:`pipeline.retarget.metrics`) is listed with what explains it: the sole
-heights (cm) of the robot, of the shape-adapted human target it was solved for and of the
-curated human; the height difference (cm) of the left hip joint over the right, in the human
+heights (cm) of the robot, of the shape-adapted human target its quality is measured against
+(PhySINK solves a copy turned within the robot's foot twist range, :mod:`pipeline.retarget.twist`,
+which leaves heights as they are) and of the curated human; the height difference (cm) of the left hip joint over the right, in the human
 and in the target (a rolled pelvis, widened to the robot's hips, lifts one leg); and the robot's
-joints within ``--near-limit`` rad of a bound on that frame.
+joints within ``--near-limit`` rad of a bound on that frame. Also counted: the contact pairs
+whose target sole is more than 1 cm up (the targets and the contact labels disagree there, and
+only the grounding term brings the robot down).
 
     python -m pipeline.bench floating [--robots h1_2] [--json out.json]
 """
@@ -40,14 +43,15 @@ def floating_pairs(robot_name: str, cfg: Any, config: Any, chunks: list, near_li
     rt, posed = posed_chunks(cfg, config, robot_name, chunks)
     robot = rt.robot
     hips = [J["left_hip"], J["right_hip"]]
-    rows, contact_pairs = [], 0
+    rows, contact_pairs, raised_targets = [], 0, 0
     for (source, motion, _, _), ((joints, feet), contacts, planted, fps, _) in zip(chunks, posed):
         out = rt.run(config.method, joints, feet, contacts, fps, planted)
         frames = out.frames
         contact_pairs += int(frames.contacts.sum())
+        targets = rt.targets(joints, feet, contacts, fps)
+        raised_targets += int((frames.contacts & (targets.foot_points[..., 2].min(axis=-1) > 0.01)).sum())
         if not frames.floating_fails.any():
             continue
-        targets = rt.targets(joints, feet, contacts, fps)
         q = out.trajectory.joints
         for t, region in np.argwhere(frames.floating_fails):
             near = (q[t] - robot.lower < near_limit) | (robot.upper - q[t] < near_limit)
@@ -60,7 +64,8 @@ def floating_pairs(robot_name: str, cfg: Any, config: Any, chunks: list, near_li
                 "target_hip_rise_cm": 100 * float(np.subtract(*targets.joints[t, hips, 2])),
                 "joints_near_limit": [robot.joint_names[j] for j in np.flatnonzero(near)]})
     return {"contact_pairs": contact_pairs, "floating_pairs": len(rows),
-            "non_floating": 100.0 * (1.0 - len(rows) / max(contact_pairs, 1)), "pairs": rows}
+            "non_floating": 100.0 * (1.0 - len(rows) / max(contact_pairs, 1)),
+            "raised_target_pairs": raised_targets, "pairs": rows}
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
@@ -78,7 +83,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         entry = floating_pairs(robot, cfg, config, chunks, args.near_limit)
         result["robots"][robot] = entry
         print(f"{robot}: {entry['floating_pairs']} of {entry['contact_pairs']} contact pairs float "
-              f"(non-floating {entry['non_floating']:.2f}%); sole cm robot / target / human, "
+              f"(non-floating {entry['non_floating']:.2f}%); the target sole is over 1 cm up on "
+              f"{entry['raised_target_pairs']} ({100 * entry['raised_target_pairs'] / max(entry['contact_pairs'], 1):.0f}%); "
+              f"sole cm robot / target / human, "
               f"left hip over right cm human / target, joints within {args.near_limit} rad of a bound")
         for row in entry["pairs"]:
             print(f"  {row['chunk']:28s} frame {row['frame']:3d} {row['region']:10s} "

@@ -125,22 +125,22 @@ def _parse_hierarchy(lines: list[str], path: str) -> tuple[list[BvhJoint], int]:
 
 
 def frame_rate(frame_time: str) -> float:
-    """The frame rate (Hz) of a BVH ``Frame Time`` (s) as written: a whole rate when the written
-    time is ``1 / rate`` rounded to its printed decimals (``.0083333`` is 120 Hz, not 120.0005;
-    ``0.0333333`` is 30 Hz), else ``1 / time`` (``0.0333667`` stays 29.97 Hz). Raises
-    ``ValueError`` for a time that is not a positive finite number."""
+    """The frame rate (Hz) of a BVH ``Frame Time`` (s) as written: the whole rate when exactly
+    one whole rate rounds to the written time at its printed decimals (``.0083333`` is 120 Hz,
+    not 120.0005; ``0.0333333`` is 30 Hz), else ``1 / time`` (``0.0333667`` stays 29.97 Hz;
+    ``0.017`` is 58.8 Hz, since 59 and 60 Hz both print so). Raises ``ValueError`` for a time
+    that is not a positive finite number."""
     seconds = float(frame_time)
     if not (seconds > 0 and np.isfinite(seconds)):
         raise ValueError(f"unsupported frame time {frame_time!r}")
-    rate = 1.0 / seconds
-    mantissa = frame_time.strip().lower()
-    if "e" in mantissa or "." not in mantissa:
-        return rate
-    decimals = len(mantissa.split(".", 1)[1])
-    whole = round(rate)
-    if whole > 0 and abs(1.0 / whole - seconds) <= 0.5 * 10.0**-decimals * (1.0 + 1e-9):
-        return float(whole)
-    return rate
+    written = frame_time.strip().lower()
+    if "e" in written or "." not in written:
+        return 1.0 / seconds
+    half = 0.5 * 10.0 ** -len(written.split(".", 1)[1])  # the printed precision, s
+    if half >= seconds:
+        return 1.0 / seconds
+    candidates = np.arange(np.ceil(1.0 / (seconds + half)), np.floor(1.0 / (seconds - half)) + 1)
+    return float(candidates[0]) if len(candidates) == 1 else 1.0 / seconds
 
 
 def _header_value(line: str, label: str, path: str) -> str:

@@ -3,7 +3,7 @@
 Unknowns per frame ``t``: root position ``p_t`` (world, m), root orientation ``R_t`` (updated as
 ``R_t exp(delta_t)``, ``delta_t`` in the root frame) and the angles ``q_t`` (rad) of the
 ``free_joints``; ``vars_per_frame = 6 + len(free_joints)``, frame-major. The free joints are those
-that move some robot point (``RobotModel.point_support``). A joint that moves none (the H1-2's
+that move some robot point (``RobotModel.point_moves``). A joint that moves none (the H1-2's
 elbow rolls, wrist pitches and yaws, whose axes run through the wrist points or lie beyond
 them; the 29-DoF G1's wrists; the fingers of a robot hand) is seen only by the posture,
 smoothness and speed terms, whose optimum is the constant default pose: :func:`solve` holds it
@@ -112,12 +112,17 @@ class Problem:
 
     def __init__(self, robot: RobotModel, kin: Kinematics, targets: Targets, weights: Weights,
                  settings: SolverSettings, free_joints: np.ndarray | None = None) -> None:
-        """``free_joints``: indices of the joints solved for (default: those that move a point)."""
+        """``free_joints``: indices of the joints solved for (default: those that move a point,
+        ``RobotModel.point_moves``; any other set must include them)."""
         self.robot, self.kin, self.targets = robot, kin, targets
         self.weights, self.settings = weights, settings
         self.frames = targets.num_frames
-        self.free_joints = (np.flatnonzero(robot.point_support[:, 6:].any(axis=0)) if free_joints is None
-                            else np.asarray(free_joints, dtype=int))
+        moving = np.flatnonzero(robot.point_moves[:, 6:].any(axis=0))
+        self.free_joints = moving if free_joints is None else np.asarray(free_joints, dtype=int)
+        if not (np.array_equal(self.free_joints, np.unique(self.free_joints))
+                and np.isin(moving, self.free_joints).all()):
+            raise ValueError(f"robot {robot.name}: free_joints must be sorted, unique indices that include "
+                             f"every joint that moves a point ({moving.tolist()})")
         self.columns = np.concatenate([np.arange(6), 6 + self.free_joints])  # of Pinocchio's nv
         self.num_free_joints = len(self.free_joints)
         self.vars_per_frame = 6 + self.num_free_joints

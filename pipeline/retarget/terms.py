@@ -29,8 +29,8 @@ a Gauss-Newton step sees the hinge coming instead of jumping into it.
 term                     residual                                            frames
 =======================  ==================================================  =================
 keypoint                 robot point - human keypoint, L1 (IRLS)             t
-posture                  joint angle - default pose (rad): holds the joints   t
-                         the keypoints cannot see (forearm twist) in place
+posture                  free joint angle - default pose (rad): steadies the  t
+                         joints the keypoints hardly see (a shoulder yaw)
 bone_vector              robot bone - human bone (m)                         t
 bone_direction           unit(robot bone) - unit(human bone)                 t
 ground                   sole point height on the human's contact frames    t
@@ -144,9 +144,10 @@ def keypoint(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Bloc
 
 def posture(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Blocks | None:
     """Beyond the paper: a weak pull of every free joint to the default pose. Joints the
-    keypoints and bones hardly see (a forearm's twist) are otherwise free in each frame, jump
-    between frames, and cost the speed limits and smoothness many iterations; the joints that
-    move no point at all are held at the default pose (:func:`pipeline.retarget.physink.solve`)."""
+    keypoints and bones hardly see (a shoulder yaw with the elbow nearly straight) are
+    otherwise nearly free in each frame, jump between frames, and cost the speed limits and
+    smoothness many iterations; the joints that move no point at all (a forearm's twist on
+    these robots) are held at the default pose (:func:`pipeline.retarget.physink.solve`)."""
     weight = problem.weights.posture
     if not weight:
         return None

@@ -37,7 +37,8 @@ def mjcf_path(config: RobotConfig) -> Path:
 class RobotModel:
     """Immutable robot description. Point ``i`` is attached to Pinocchio joint
     ``point_joint[i]`` at ``point_offset[i]`` (joint frame); ``point_support[i]`` marks the
-    velocity coordinates that move it."""
+    velocity coordinates of its kinematic chain (the columns its Jacobian can have), and
+    ``point_moves[i]`` those of them that move it (:func:`_point_moves`)."""
 
     config: RobotConfig
     path: Path
@@ -50,6 +51,7 @@ class RobotModel:
     point_joint: np.ndarray
     point_offset: np.ndarray
     point_support: np.ndarray  # (P, nv) bool
+    point_moves: np.ndarray  # (P, nv) bool
     keypoint_points: np.ndarray  # (K,) point indices
     keypoint_smpl: np.ndarray  # (K,) SMPL joint indices
     bone_points: np.ndarray  # (B, 2)
@@ -82,30 +84,38 @@ class RobotModel:
         return np.concatenate([root_pos, wxyz_to_xyzw(matrix_to_quat(root_rot)), joints], axis=-1)
 
 
-def _point_support(model: pin.Model, joints: np.ndarray, offsets: np.ndarray, lower: np.ndarray,
-                   upper: np.ndarray, samples: int = 8, tolerance: float = 1e-9) -> np.ndarray:
-    """(P, nv) bool: the velocity coordinates that move each point (on joint ``joints[i]`` at
-    ``offsets[i]`` in its frame). A coordinate must be on the point's kinematic chain and move it
-    at one of ``samples`` configurations (the root upright at the origin, the joints at fixed
-    pseudo-random angles within ``lower``/``upper``, rad): a joint whose axis runs through every
-    point below it (a wrist pitch joint whose only point is at its own origin, an elbow roll
-    whose axis runs through that point) moves none of them anywhere, and no point term sees it."""
-    chain = np.zeros((len(joints), model.nv), dtype=bool)
-    for i, joint in enumerate(joints):
+def _point_support(model: pin.Model, point_joints: np.ndarray) -> np.ndarray:
+    """(P, nv) bool: the velocity coordinates of the kinematic chain of each point's joint
+    (Pinocchio joint ids ``point_joints``)."""
+    chain = np.zeros((len(point_joints), model.nv), dtype=bool)
+    for i, joint in enumerate(point_joints):
         for j in model.supports[int(joint)]:
             if j > 0:
                 chain[i, model.idx_vs[j]:model.idx_vs[j] + model.nvs[j]] = True
+    return chain
+
+
+def _point_moves(model: pin.Model, point_joints: np.ndarray, offsets: np.ndarray, chain: np.ndarray,
+                 lower: np.ndarray, upper: np.ndarray, samples: int = 8,
+                 tolerance_m: float = 1e-9) -> np.ndarray:
+    """(P, nv) bool: the coordinates of each point's chain that move it: its velocity
+    (m per unit of the coordinate) exceeds ``tolerance_m`` at one of ``samples``
+    configurations (the root at (0, 0, 1) m, upright; the joints at fixed pseudo-random angles
+    within ``lower``/``upper``, rad). A joint's column vanishes on a set of configurations of
+    measure zero unless it vanishes everywhere: a joint whose axis runs through every point
+    below it (a wrist pitch joint whose only point is at its own origin, an elbow roll whose
+    axis runs through that point) moves none of them, and no point term sees it."""
     data = model.createData()
     rng = np.random.default_rng(0)
     moved = np.zeros_like(chain)
     for _ in range(samples):
         q = np.concatenate([[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], rng.uniform(lower, upper)])
         pin.computeJointJacobians(model, data, q)
-        for i, joint in enumerate(joints):
+        for i, joint in enumerate(point_joints):
             placement = data.oMi[int(joint)]
             point = placement.rotation @ offsets[i] + placement.translation
             jac = data.J[:3] - np.cross(point, data.J[3:].T).T  # J_lin - [p]x J_ang, world frame
-            moved[i] |= np.abs(jac).max(axis=0) > tolerance
+            moved[i] |= np.abs(jac).max(axis=0) > tolerance_m
     return chain & moved
 
 
@@ -143,7 +153,8 @@ def load_robot(config: RobotConfig) -> RobotModel:
         frame = frame_of(point.link, f"point {pname!r}")
         joint_ids.append(frame.parentJoint)
         offsets.append(frame.placement.act(np.asarray(point.offset, dtype=np.float64)))
-    support = _point_support(model, np.array(joint_ids), np.array(offsets), lower, upper)
+    support = _point_support(model, np.array(joint_ids))
+    moves = _point_moves(model, np.array(joint_ids), np.array(offsets), support, lower, upper)
 
     def point(name: str) -> int:
         if name not in config.points:
@@ -167,7 +178,7 @@ def load_robot(config: RobotConfig) -> RobotModel:
     return RobotModel(
         config=config, path=path, model=model, joint_names=names, lower=lower, upper=upper,
         velocity_limit=velocity, point_names=point_names, point_joint=np.array(joint_ids),
-        point_offset=np.array(offsets), point_support=support,
+        point_offset=np.array(offsets), point_support=support, point_moves=moves,
         keypoint_points=np.array([point(p) for p in config.keypoints.values()]),
         keypoint_smpl=np.array([smpl(j) for j in config.keypoints]),
         bone_points=np.array([[point(b[2]), point(b[3])] for b in config.bones]),
