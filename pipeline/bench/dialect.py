@@ -86,6 +86,7 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
     from pipeline.config import compose
     from pipeline.readers import reader_for
     from pipeline.readers.shards import ingest_tasks
+    from pipeline.retarget.metrics import aggregate
 
     cfg = compose(["dataset=shared", *overrides])
     with tempfile.TemporaryDirectory() as tmp:
@@ -98,7 +99,6 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
     result: dict[str, Any] = {"source": source, "clips": [c for _, c in files], "dialect": dialect.name,
                               "calibrations": sorted({f"{f.check}: {f.severity}" for m in other for f in m.checks
                                                       if f.severity != "ok"}), "robots": {}}
-    from pipeline.retarget.metrics import aggregate
 
     def figures(rows: list[dict[str, float]]) -> dict[str, float]:
         pooled = aggregate(rows)

@@ -48,7 +48,7 @@ def floating_pairs(robot_name: str, cfg: Any, config: Any, chunks: list, near_li
         out = rt.run(config.method, joints, feet, contacts, fps, planted)
         frames = out.frames
         contact_pairs += int(frames.contacts.sum())
-        targets = rt.targets(joints, feet, contacts, fps)
+        targets = out.reference
         raised_targets += int((frames.contacts & (targets.foot_points[..., 2].min(axis=-1) > 0.01)).sum())
         if not frames.floating_fails.any():
             continue

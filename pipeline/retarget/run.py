@@ -55,11 +55,13 @@ class RetargetConfig:
 
 @dataclass
 class RetargetResult:
-    """A retargeted chunk, its quality, the solver's seconds and iterations, and how far the
-    final exact joint-speed projection moved any joint (rad; 0 when it did not run)."""
+    """A retargeted chunk, the shape-adapted targets its quality is measured against, its
+    quality, the solver's seconds and iterations, and how far the final exact joint-speed
+    projection moved any joint (rad; 0 when it did not run)."""
 
     method: str
     trajectory: RobotTrajectory
+    reference: Targets
     quality: ClipQuality
     frames: FrameQuality
     seconds: float
@@ -124,4 +126,4 @@ class Retargeter:
             links = link_orientation_errors(rotations, self.rest_rotations, human)
         quality, frames = clip_quality(self.robot, reference, points, trajectory.joints, trajectory.root_pos,
                                        planted, links)
-        return RetargetResult(method, trajectory, quality, frames, seconds, iterations, projection)
+        return RetargetResult(method, trajectory, reference, quality, frames, seconds, iterations, projection)

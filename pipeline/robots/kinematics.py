@@ -18,10 +18,26 @@ frame, then joint rates). World frame, Z-up, metres.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pinocchio as pin
 
-from pipeline.robots.model import RobotModel
+if TYPE_CHECKING:  # model.py uses point_jacobians below
+    from pipeline.robots.model import RobotModel
+
+
+def point_jacobians(stacks: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """World Jacobians (T, P, 3, c) of points (T, P, 3, world, m) from joint Jacobian stacks
+    (T, 6, c) (Pinocchio's WORLD ``data.J``: the velocity of the point at the world origin,
+    then the angular velocity): ``J_lin - p x J_ang``, column by column, in C order and the
+    stacks' dtype. Not masked: a column off a point's chain is whatever the stack holds."""
+    p = points.astype(stacks.dtype)[..., None]  # (T, P, 3, 1)
+    ang = stacks[:, None, 3:, :]  # (T, 1, 3, c)
+    cross = np.stack([p[:, :, 1] * ang[:, :, 2] - p[:, :, 2] * ang[:, :, 1],
+                      p[:, :, 2] * ang[:, :, 0] - p[:, :, 0] * ang[:, :, 2],
+                      p[:, :, 0] * ang[:, :, 1] - p[:, :, 1] * ang[:, :, 0]], axis=2)
+    return np.subtract(stacks[:, None, :3, :], cross, order="C")
 
 
 class Kinematics:
@@ -83,12 +99,6 @@ class Kinematics:
         if columns is not None:
             stacks = np.take(stacks, columns, axis=-1)
         pos = self.points(q)
-        p = pos.astype(dtype)[..., None]  # (T, P, 3, 1)
-        ang = stacks[:, None, 3:, :]  # (T, 1, 3, nv)
-        # J_lin - p x J_ang, column by column
-        cross = np.stack([p[:, :, 1] * ang[:, :, 2] - p[:, :, 2] * ang[:, :, 1],
-                          p[:, :, 2] * ang[:, :, 0] - p[:, :, 0] * ang[:, :, 2],
-                          p[:, :, 0] * ang[:, :, 1] - p[:, :, 1] * ang[:, :, 0]], axis=2)
-        jac = np.subtract(stacks[:, None, :3, :], cross, order="C")
+        jac = point_jacobians(stacks, pos)
         jac *= support[None, :, None, :]
         return pos, jac

@@ -105,17 +105,17 @@ def _point_moves(model: pin.Model, point_joints: np.ndarray, offsets: np.ndarray
     measure zero unless it vanishes everywhere: a joint whose axis runs through every point
     below it (a wrist pitch joint whose only point is at its own origin, an elbow roll whose
     axis runs through that point) moves none of them, and no point term sees it."""
+    from pipeline.robots.kinematics import point_jacobians
+
     data = model.createData()
     rng = np.random.default_rng(0)
     moved = np.zeros_like(chain)
     for _ in range(samples):
         q = np.concatenate([[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0], rng.uniform(lower, upper)])
         pin.computeJointJacobians(model, data, q)
-        for i, joint in enumerate(point_joints):
-            placement = data.oMi[int(joint)]
-            point = placement.rotation @ offsets[i] + placement.translation
-            jac = data.J[:3] - np.cross(point, data.J[3:].T).T  # J_lin - [p]x J_ang, world frame
-            moved[i] |= np.abs(jac).max(axis=0) > tolerance_m
+        points = np.array([data.oMi[int(j)].act(offset) for j, offset in zip(point_joints, offsets)])
+        jac = point_jacobians(np.asarray(data.J)[None], points[None])[0]  # (P, 3, nv)
+        moved |= np.abs(jac).max(axis=1) > tolerance_m
     return chain & moved
 
 
