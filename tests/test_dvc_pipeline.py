@@ -28,6 +28,8 @@ pytestmark = pytest.mark.slow
 #: 2 training iterations on 16 environments, baselines on 4 chunks per source, 1 s previews.
 FAST = ("train.teacher.iterations=2 train.student.iterations=2 train.env.num_envs=16 train.probe_envs=8 "
         "retarget.max_eval_chunks=4 report.preview_seconds=1.0 report.clip_pages_per_source=1")
+#: The G1 alone: the other robots' defaults deleted.
+G1_ONLY = "~robot@robots.h1_2 ~robot@robots.g1_29dof"
 
 
 @pytest.fixture(scope="module")
@@ -103,20 +105,25 @@ def test_a_threshold_change_reruns_only_what_it_affects(demo, tmp_path_factory):
     """A stricter root-jerk limit through `make repro S=...` (plain `dvc repro` of the recomposed
     params.yaml) reruns curation and what depends on it, not ingest or the shape fits; the same
     setting through `make exp S=...` (`dvc exp run -S`) then finds nothing to do, because it
-    composes the same parameters, and records the experiment."""
+    composes the same parameters, and records the experiment. The G1 alone (the other robots'
+    defaults deleted, as a user would): every robot's stages come from one `foreach`."""
     repo = clone(tmp_path_factory, demo[0], "threshold")
     env = demo[1]
     before = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
-    settings = f"curation.thresholds.root_jerk_max=20 {FAST}"
+    settings = f"curation.thresholds.root_jerk_max=20 {FAST} {G1_ONLY}"
     out = run(f'make repro S="{settings}"', repo, env)
     ran = ran_stages(out)
     assert "ingest@synthetic" not in ran and not any(s.startswith("shape@") for s in ran), ran
-    assert {"curate@synthetic", "curation_summary", "retarget@g1", "retarget@h1_2", "retarget_summary",
-            "motion_library@g1", "train_teacher@g1", "report"} <= ran, ran
+    assert {"curate@synthetic", "curation_summary", "retarget@g1", "export@g1", "retarget_summary",
+            "motion_library@g1", "train_teacher@g1", "distill_student@g1", "evaluate_tracking@g1",
+            "report"} <= ran, ran
+    assert not any(s.endswith(("@h1_2", "@g1_29dof")) for s in ran), ran
     stricter = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
     assert stricter["rejections"]["root_jerk"] > before["rejections"]["root_jerk"]
     assert stricter["input_clips"] == before["input_clips"] and stricter["kept_chunks"] < before["kept_chunks"]
     assert _params(repo)["curation"]["thresholds"]["root_jerk_max"] == 20
+    quality = json.loads((repo / "metrics" / "retarget_quality.json").read_text())
+    assert set(quality) == {"g1"} and quality["g1"]["dataset"]["clips"] == stricter["kept_chunks"]
     out = run(f'make exp S="{settings}"', repo, env)
     assert ran_stages(out) == set(), out
     shown = json.loads(_exp_show(repo, env))
@@ -135,8 +142,7 @@ def test_one_line_switch_to_the_real_samples(demo, tmp_path_factory):
     user would) and up to the motion library."""
     repo = clone(tmp_path_factory, demo[0], "shared")
     env = demo[1]
-    g1_only = "~robot@robots.h1_2 ~robot@robots.g1_29dof"
-    out = run(f'make shared S="{FAST} {g1_only}" T="curation_summary retarget_summary motion_library@g1"', repo, env)
+    out = run(f'make shared S="{FAST} {G1_ONLY}" T="curation_summary retarget_summary motion_library@g1"', repo, env)
     sources = {"cmu_bvh", "cmu_asfamc", "phuma_smplx", "humanml3d", "holosoma_climb"}
     assert {f"ingest@{s}" for s in sources} <= ran_stages(out)
     metrics = json.loads((repo / "metrics" / "curation.json").read_text())
