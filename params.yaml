@@ -340,6 +340,7 @@ retarget:
   max_eval_chunks: 24
   chunks_per_shard: 16
   ground_band: 0.025
+  stance_blend_s: null
   fidelity:
     keypoint: 1.0
     posture: 0.02

@@ -4,6 +4,8 @@ evaluate: [ik, sink, sink_feasibility, sink_feasibility_ground, physink]   # qua
 max_eval_chunks: 24        # evaluate the other methods on the first N chunks of each source (null: all)
 chunks_per_shard: 16
 ground_band: 0.025         # re-grounding of the shape-adapted human (m)
+stance_blend_s: null       # s: the targets' feet in contact put at the human's sole heights, blended
+                           # over this long on each side (pipeline/retarget/stance.py; null: off)
 
 fidelity:                  # shared by sink, sink_* and physink (pipeline.retarget.physink.Weights)
   keypoint: 1.0            # global match, L1 (m)

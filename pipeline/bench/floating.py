@@ -12,7 +12,7 @@ joints within ``--near-limit`` rad of a bound on that frame. Also counted: the c
 whose target sole is more than 1 cm up (the targets and the contact labels disagree there, and
 only the grounding term brings the robot down).
 
-    python -m pipeline.bench floating [--robots h1_2] [--json out.json]
+    python -m pipeline.bench floating [--robots h1_2] [--json out.json] [hydra overrides ...]
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", type=Path, help="write the results here")
     parser.add_argument("--robots", default="g1,h1_2")
     parser.add_argument("--near-limit", type=float, default=0.05, help="rad from a joint bound")
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides (e.g. retarget.methods.physink.ground=200)")
 
 
 def floating_pairs(robot_name: str, cfg: Any, config: Any, chunks: list, near_limit: float) -> dict[str, Any]:
@@ -76,9 +77,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
     single_thread()
     with tempfile.TemporaryDirectory() as tmp:
-        cfg, chunks = curated_chunks(["dataset=shared"], Path(tmp))
+        cfg, chunks = curated_chunks(["dataset=shared", *args.overrides], Path(tmp))
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
-    result: dict[str, Any] = {"benchmark": "floating", "machine": machine(), "method": config.method, "robots": {}}
+    result: dict[str, Any] = {"benchmark": "floating", "machine": machine(), "method": config.method,
+                              "overrides": list(args.overrides), "robots": {}}
     for robot in args.robots.split(","):
         entry = floating_pairs(robot, cfg, config, chunks, args.near_limit)
         result["robots"][robot] = entry

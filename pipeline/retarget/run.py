@@ -44,6 +44,7 @@ class RetargetConfig:
     solver: SolverSettings = field(default_factory=SolverSettings)
     ik: IkSettings = field(default_factory=IkSettings)
     ground_band: float = 0.025
+    stance_blend_s: float | None = None
     chunks_per_shard: int = 16
     max_eval_chunks: int | None = None
 
@@ -82,7 +83,7 @@ class Retargeter:
     def targets(self, joints: np.ndarray, foot_points: np.ndarray, contacts: np.ndarray,
                 fps: float, uniform: bool = False) -> Targets:
         return make_targets(self.robot, self.proportions, joints, foot_points, contacts, fps,
-                            self.config.ground_band, uniform=uniform)
+                            self.config.ground_band, uniform=uniform, stance_blend_s=self.config.stance_blend_s)
 
     def start(self, targets: Targets) -> RobotTrajectory:
         """Initial guess: root at the human pelvis, in the pelvis frame; joints at the default pose."""

@@ -18,6 +18,7 @@ from pipeline.curation.ground import estimate_ground
 from pipeline.retarget.shape import (
     RobotProportions, bone_scales, human_lengths, place_pelvis, scale_skeleton, sole_offset,
 )
+from pipeline.retarget.stance import stand_on_stance_feet
 from pipeline.robots.model import RobotModel
 from pipeline.skeleton import JOINT_INDEX as J
 
@@ -53,10 +54,12 @@ def pelvis_frames(joints: np.ndarray) -> np.ndarray:
 
 def make_targets(robot: RobotModel, proportions: RobotProportions, joints: np.ndarray,
                  foot_points: np.ndarray, contacts: np.ndarray, fps: float,
-                 ground_band: float = 0.025, uniform: bool = False) -> Targets:
+                 ground_band: float = 0.025, uniform: bool = False,
+                 stance_blend_s: float | None = None) -> Targets:
     """Targets from a chunk's (already re-posed) joints (T, 22, 3), foot points and contacts.
     ``uniform``: scale every bone by the leg-length ratio instead (no shape adaptation, as for
-    the IK baseline)."""
+    the IK baseline). ``stance_blend_s``: the feet in contact moved to the human's sole heights,
+    blended over this long (:mod:`pipeline.retarget.stance`; None: not moved)."""
     scales, root_scale = bone_scales(human_lengths(joints), proportions)
     if uniform:
         scales = np.full_like(scales, root_scale)
@@ -68,7 +71,13 @@ def make_targets(robot: RobotModel, proportions: RobotProportions, joints: np.nd
     ground = estimate_ground(feet, ground_band)
     scaled[..., 2] -= ground
     feet[..., 2] -= ground
-    return targets_from_joints(robot, fps, scaled, feet, np.asarray(contacts, bool), pelvis_frames(scaled))
+    contacts = np.asarray(contacts, bool)
+    if stance_blend_s is not None:  # the human's sole heights above its own majority level
+        human_feet = foot_points.copy()
+        human_feet[..., 2] -= estimate_ground(foot_points, ground_band)
+        scaled, feet = stand_on_stance_feet(scaled, feet, human_feet, contacts, pelvis_frames(scaled)[..., 0],
+                                            fps, stance_blend_s)
+    return targets_from_joints(robot, fps, scaled, feet, contacts, pelvis_frames(scaled))
 
 
 def targets_from_joints(robot: RobotModel, fps: float, joints: np.ndarray, foot_points: np.ndarray,

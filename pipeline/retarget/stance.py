@@ -1,0 +1,98 @@
+"""Stance feet of the shape-adapted targets put back where the human's stand (Z-up metres, the
+ground at z = 0).
+
+Scaling every bone to the robot's proportions (:mod:`pipeline.retarget.shape`) moves each foot
+by the sum of its chain's length changes: a rolled pelvis, widened to the robot's hips, lifts
+one leg's foot off the floor while the human's is planted, and the targets then disagree with
+the contact labels the grounding term holds the robot's soles to. On every frame where a foot
+has a region in contact, :func:`stand_on_stance_feet` moves that foot vertically by the
+difference of the human's and the target's lowest planted sole heights; the leg is re-bent to
+reach it (hip fixed, thigh and shin lengths kept, the knee in its own bending direction) and the
+foot and its sole points follow the ankle unrotated. The shift fades linearly to zero over
+``blend_s`` before and after each stance, so a foot lifting off carries it into the swing
+smoothly, and frames further from any stance are untouched.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pipeline.skeleton import JOINT_INDEX as J
+
+#: (hip, knee, ankle, foot) joints and foot-point regions of each leg.
+_LEGS = (("left", (0, 1)), ("right", (2, 3)))
+
+
+def stance_shift(target_soles: np.ndarray, human_soles: np.ndarray, contacts: np.ndarray,
+                 blend_frames: int) -> np.ndarray:
+    """Vertical shift (T,) of one foot: on each frame with a region in contact, the human's
+    lowest contact-region sole height minus the target's (``*_soles`` (T, R) per region,
+    ``contacts`` (T, R) bool); elsewhere the nearest stance frame's shift, scaled down linearly
+    to zero at ``blend_frames + 1`` frames from it."""
+    stance = contacts.any(axis=1)
+    frames = len(stance)
+    if not stance.any():
+        return np.zeros(frames)
+    index = np.flatnonzero(stance)
+    held = contacts[index]
+    shift = np.zeros(frames)
+    shift[index] = (np.where(held, human_soles[index], np.inf).min(axis=1)
+                    - np.where(held, target_soles[index], np.inf).min(axis=1))
+    t = np.arange(frames)
+    after = np.clip(np.searchsorted(index, t), 0, len(index) - 1)
+    before = np.clip(after - 1, 0, len(index) - 1)
+    nearest = np.where(np.abs(index[before] - t) < np.abs(index[after] - t), index[before], index[after])
+    fade = np.clip(1.0 - np.abs(nearest - t) / (blend_frames + 1), 0.0, 1.0)
+    return shift[nearest] * fade
+
+
+def rebend_leg(hip: np.ndarray, knee: np.ndarray, ankle: np.ndarray, new_ankle: np.ndarray,
+               forward: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Knee and ankle (T, 3) of a leg re-bent towards ``new_ankle`` with the hip fixed and the
+    thigh and shin lengths of ``hip, knee, ankle`` kept; the knee stays on the side of the
+    hip-ankle line it was on (``forward`` (T, 3), the pelvis forward axis, where the leg was
+    straight). An ankle beyond reach goes as far as the leg allows along its direction."""
+    thigh = np.linalg.norm(knee - hip, axis=-1)
+    shin = np.linalg.norm(ankle - knee, axis=-1)
+    reach = new_ankle - hip
+    dist = np.linalg.norm(reach, axis=-1)
+    dist_ok = np.maximum(np.clip(dist, np.abs(thigh - shin), thigh + shin), 1e-9)
+    u = reach / np.maximum(dist, 1e-9)[:, None]
+    ankle_out = hip + u * dist_ok[:, None]
+    side = knee - hip
+    side = side - np.sum(side * u, -1, keepdims=True) * u
+    side_norm = np.linalg.norm(side, axis=-1)
+    fallback = forward - np.sum(forward * u, -1, keepdims=True) * u
+    side = np.where((side_norm > 1e-4)[:, None], side, fallback)
+    side /= np.maximum(np.linalg.norm(side, axis=-1, keepdims=True), 1e-9)
+    along = (thigh**2 - shin**2 + dist_ok**2) / (2.0 * dist_ok)
+    up = np.sqrt(np.maximum(thigh**2 - along**2, 0.0))
+    return hip + u * along[:, None] + side * up[:, None], ankle_out
+
+
+def stand_on_stance_feet(joints: np.ndarray, foot_points: np.ndarray, human_foot_points: np.ndarray,
+                         contacts: np.ndarray, forward: np.ndarray, fps: float,
+                         blend_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """Targets (joints (T, 22, 3), foot points (T, 4, K, 3)) whose feet stand at the human's
+    sole heights (``human_foot_points``, same layout, ground at 0) on the frames ``contacts``
+    (T, 4) marks, blended over ``blend_s`` seconds into the neighbouring frames (module
+    docstring); ``forward`` (T, 3): the pelvis forward axis."""
+    out_joints, out_feet = joints.copy(), foot_points.copy()
+    blend = int(round(blend_s * fps))
+    for side, regions in _LEGS:
+        regions = list(regions)
+        shift = stance_shift(foot_points[:, regions][..., 2].min(axis=-1),
+                             human_foot_points[:, regions][..., 2].min(axis=-1), contacts[:, regions], blend)
+        moved = np.abs(shift) > 0.0
+        if not moved.any():
+            continue
+        hip, knee, ankle = (J[f"{side}_{name}"] for name in ("hip", "knee", "ankle"))
+        new_ankle = joints[moved, ankle] + shift[moved, None] * np.array([0.0, 0.0, 1.0])
+        knee_out, ankle_out = rebend_leg(joints[moved, hip], joints[moved, knee], joints[moved, ankle],
+                                         new_ankle, forward[moved])
+        delta = ankle_out - joints[moved, ankle]
+        out_joints[moved, knee] = knee_out
+        out_joints[moved, ankle] = ankle_out
+        out_joints[moved, J[f"{side}_foot"]] += delta
+        out_feet[np.ix_(moved, regions)] += delta[:, None, None, :]
+    return out_joints, out_feet
