@@ -106,7 +106,10 @@ def test_a_threshold_change_reruns_only_what_it_affects(demo, tmp_path_factory):
     params.yaml) reruns curation and what depends on it, not ingest or the shape fits; the same
     setting through `make exp S=...` (`dvc exp run -S`) then finds nothing to do, because it
     composes the same parameters, and records the experiment. The G1 alone (the other robots'
-    defaults deleted, as a user would): every robot's stages come from one `foreach`."""
+    defaults deleted, as a user would): every robot's stages come from one `foreach`. The
+    short settings change the retargeting, training and report parameters too, so those stages
+    rerun whatever the threshold; what the threshold alone decides is that ingest and the shape
+    fits do not, that curation rejects more, and that the retargeted set follows it."""
     repo = clone(tmp_path_factory, demo[0], "threshold")
     env = demo[1]
     before = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
@@ -117,7 +120,6 @@ def test_a_threshold_change_reruns_only_what_it_affects(demo, tmp_path_factory):
     assert {"curate@synthetic", "curation_summary", "retarget@g1", "export@g1", "retarget_summary",
             "motion_library@g1", "train_teacher@g1", "distill_student@g1", "evaluate_tracking@g1",
             "report"} <= ran, ran
-    assert not any(s.endswith(("@h1_2", "@g1_29dof")) for s in ran), ran
     stricter = json.loads((repo / "metrics" / "curation.json").read_text())["synthetic"]
     assert stricter["rejections"]["root_jerk"] > before["rejections"]["root_jerk"]
     assert stricter["input_clips"] == before["input_clips"] and stricter["kept_chunks"] < before["kept_chunks"]

@@ -77,10 +77,11 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
     single_thread()
     with tempfile.TemporaryDirectory() as tmp:
-        cfg, chunks = curated_chunks(["dataset=shared", *args.overrides], Path(tmp))
+        overrides = ["dataset=shared", *args.overrides]
+        cfg, chunks = curated_chunks(overrides, Path(tmp))
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     result: dict[str, Any] = {"benchmark": "floating", "machine": machine(), "method": config.method,
-                              "overrides": list(args.overrides), "robots": {}}
+                              "overrides": overrides, "robots": {}}
     for robot in args.robots.split(","):
         entry = floating_pairs(robot, cfg, config, chunks, args.near_limit)
         result["robots"][robot] = entry

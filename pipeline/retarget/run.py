@@ -48,6 +48,10 @@ class RetargetConfig:
     chunks_per_shard: int = 16
     max_eval_chunks: int | None = None
 
+    def __post_init__(self) -> None:
+        if self.stance_blend_s is not None and self.stance_blend_s < 0:
+            raise ValueError(f"retarget.stance_blend_s must be >= 0 s or null, got {self.stance_blend_s}")
+
     def weights(self, method: str) -> Weights:
         if method not in self.methods:
             raise KeyError(f"unknown retargeting method {method!r}; configured: {sorted(self.methods)}")

@@ -59,7 +59,8 @@ def make_targets(robot: RobotModel, proportions: RobotProportions, joints: np.nd
     """Targets from a chunk's (already re-posed) joints (T, 22, 3), foot points and contacts.
     ``uniform``: scale every bone by the leg-length ratio instead (no shape adaptation, as for
     the IK baseline). ``stance_blend_s``: the feet in contact moved to the human's sole heights,
-    blended over this long (:mod:`pipeline.retarget.stance`; None: not moved)."""
+    blended over this long (:mod:`pipeline.retarget.stance`; None: not moved), with or without
+    ``uniform``."""
     scales, root_scale = bone_scales(human_lengths(joints), proportions)
     if uniform:
         scales = np.full_like(scales, root_scale)
