@@ -8,6 +8,7 @@ from omegaconf import OmegaConf
 
 from pipeline.config import build, compose
 from pipeline.retarget.banded import BlockBanded
+from pipeline.retarget.levenberg_marquardt import Linearization
 from pipeline.retarget.physink import Problem, SolverSettings, Weights, solve
 from pipeline.retarget.trajectory import RobotTrajectory
 from pipeline.retarget.run import RetargetConfig, Retargeter
@@ -77,6 +78,23 @@ TERMS = {
 }
 
 
+@pytest.mark.parametrize("temporal", [False, True], ids=["frame-wise", "banded"])
+def test_a_linearisation_gives_the_frame_costs_exactly(g1, temporal):
+    """The frame costs a linearisation returns (frame-wise iterations read them instead of a
+    second kinematics pass) are bit for bit those recomputed at the same iterate with the same
+    IRLS weights, with every term on, and they sum with the coupled terms to the cost."""
+    targets, x0 = _standing(g1)
+    x = _perturbed(x0, np.random.default_rng(7), 0.05)
+    physink = build(RetargetConfig, OmegaConf.to_container(compose([]).retarget, resolve=True)).weights("physink")
+    problem = Problem(g1.robot, g1.kin, targets, physink, SolverSettings())
+    lin = problem.linearize(x, temporal)
+    again = problem.frame_costs(x, lin.reweighting)
+    assert lin.frame_costs.shape == (problem.frames,) and np.array_equal(lin.frame_costs, again)
+    assert lin.frame_costs.sum() > 0
+    assert np.isclose(lin.cost, problem.cost(x, lin.reweighting, temporal), rtol=1e-12)
+    assert (lin.cost > lin.frame_costs.sum() * (1 + 1e-9)) == temporal  # the coupled terms add to it
+
+
 @pytest.mark.parametrize("robot", ["g1", "h1_2"])
 @pytest.mark.parametrize("term", sorted(TERMS))
 def test_gradient_matches_finite_differences(request, robot, term):
@@ -91,7 +109,8 @@ def test_gradient_matches_finite_differences(request, robot, term):
     if term == "penetration":
         x.root_pos[:, 2] -= 0.03
     problem = Problem(rt.robot, rt.kin, targets, TERMS[term], SolverSettings())
-    _, _, grad, irls = problem.linearize(x)
+    lin = problem.linearize(x)
+    grad, irls = lin.grad, lin.reweighting
     rng_dir = np.random.default_rng(4)
     for _ in range(3):
         direction = rng_dir.normal(size=grad.shape)
@@ -311,7 +330,7 @@ class _Rosenbrock:
         system = BlockBanded(1, 2, 0)
         system.blocks[0, 0] = jac.T @ jac
         r = self.residual(x)
-        return float(r @ r), system, jac.T @ r, None
+        return Linearization(float(r @ r), system, jac.T @ r, None, np.array([r @ r]))
 
     def cost(self, x, reweighting, temporal):
         r = self.residual(x)
@@ -337,7 +356,7 @@ class _Linear(_Rosenbrock):
         system = BlockBanded(1, 2, 0)
         system.blocks[0, 0] = self.matrix.T @ self.matrix
         r = self.residual(x)
-        return float(r @ r), system, self.matrix.T @ r, None
+        return Linearization(float(r @ r), system, self.matrix.T @ r, None, np.array([r @ r]))
 
 
 def test_gain_ratio_is_one_where_the_model_is_exact():
@@ -359,7 +378,8 @@ def test_a_rejected_step_is_halved_before_the_damping_grows(backtracks):
     from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, _step
 
     problem, x, lam = _Rosenbrock(), np.array([-0.5, 1.5]), 1e-4
-    cost, system, grad, _ = problem.linearize(x, True)
+    lin = problem.linearize(x, True)
+    cost, system, grad = lin.cost, lin.system, lin.grad
     hessian = system.blocks[0, 0]
 
     def lm_step(damping):

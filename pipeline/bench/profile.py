@@ -9,8 +9,9 @@ Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the
 (targets, metrics). numpy's time goes to the group of the code that called it.
 Milliseconds per iteration = milliseconds per chunk / iterations per chunk (frame-wise and
 banded iterations alike). The calls per chunk of the costly steps (linearisations, banded
-solves, cost evaluations, the one of the final solution included) are counted too: they do
-not vary with the machine's load. cProfile's own overhead inflates the Python groups, so the
+solves, cost evaluations (the one of the final solution included), frame-wise cost
+evaluations, and kinematics passes, with or without Jacobians) are counted too: they do not
+vary with the machine's load. cProfile's own overhead inflates the Python groups, so the
 split is a guide to where the time goes; ``retarget`` measures the speed.
 """
 
@@ -84,6 +85,8 @@ COUNTED = (
     ("linearisations", "pipeline/retarget/physink.py", "linearize"),
     ("banded_solves", "pipeline/retarget/banded.py", "solve"),
     ("cost_evaluations", "pipeline/retarget/physink.py", "cost"),
+    ("frame_cost_evaluations", "pipeline/retarget/physink.py", "frame_costs"),
+    ("kinematics_passes", "pipeline/retarget/physink.py", "iterate"),
 )
 
 

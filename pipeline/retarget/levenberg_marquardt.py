@@ -20,6 +20,19 @@ import numpy as np
 from pipeline.retarget.banded import BlockBanded
 
 
+@dataclass(frozen=True)
+class Linearization:
+    """A problem linearised at an iterate: its cost, banded Gauss-Newton matrix and gradient,
+    the reweighting held fixed while steps are tried, and the cost of the frame terms frame by
+    frame (T,), as :meth:`LeastSquares.frame_costs` gives it at that iterate."""
+
+    cost: float
+    system: BlockBanded
+    grad: np.ndarray
+    reweighting: Any
+    frame_costs: np.ndarray
+
+
 class LeastSquares(Protocol):
     """A least-squares problem over frames whose coupled part is block-banded and whose frame
     part separates frame by frame."""
@@ -27,7 +40,7 @@ class LeastSquares(Protocol):
     frames: int
     vars_per_frame: int
 
-    def linearize(self, x: Any, temporal: bool) -> tuple[float, BlockBanded, np.ndarray, Any]: ...
+    def linearize(self, x: Any, temporal: bool) -> Linearization: ...
 
     def cost(self, x: Any, reweighting: Any, temporal: bool) -> float: ...
 
@@ -73,7 +86,8 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
     direction, no new solve: a step is mostly rejected for the curvature the linear model
     misses, which halving quarters) ``settings.backtracks`` times, then the damping grows
     tenfold and the step is solved anew."""
-    cost, system, grad, reweighting = problem.linearize(x, temporal)
+    lin = problem.linearize(x, temporal)
+    cost, system, grad, reweighting = lin.cost, lin.system, lin.grad, lin.reweighting
     fixed = problem.fixed_mask(x, grad)
     diag = system.diagonal()
     band = system.band()
@@ -119,10 +133,10 @@ def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSetti
     lam = np.full(frames, settings.damping)
     active = np.ones(frames, dtype=bool)
     for _ in range(iterations):
-        cost, system, grad, reweighting = problem.linearize(x, False)
-        costs = problem.frame_costs(x, reweighting)
+        lin = problem.linearize(x, False)
+        cost, grad, reweighting, costs = lin.cost, lin.grad, lin.reweighting, lin.frame_costs
         fixed = problem.fixed_mask(x, grad).reshape(frames, m)
-        blocks = system.blocks[0]
+        blocks = lin.system.blocks[0]
         diag = np.diagonal(blocks, axis1=1, axis2=2)
         damping = np.where(fixed, 1e12, lam[:, None] * (diag + 1e-6))
         step = np.linalg.solve(blocks + damping[:, :, None] * np.eye(m),

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, banded, frame_wise
+from pipeline.retarget.levenberg_marquardt import Linearization, LmSettings, SolveInfo, banded, frame_wise
 from pipeline.retarget.normal_equations import assemble, cost
 from pipeline.retarget.targets import Targets
 from pipeline.retarget.terms import TERMS, Blocks, irls_weights
@@ -155,30 +155,40 @@ class Problem:
         """The free joints' columns (..., num_free_joints) of per-joint values (..., n)."""
         return joints[..., self.free_joints]
 
-    def blocks(self, it: Iterate, irls: dict[str, np.ndarray], temporal: bool) -> list[Blocks]:
-        out = []
+    def blocks(self, it: Iterate, irls: dict[str, np.ndarray], temporal: bool) -> dict[str, Blocks]:
+        """Every weighted term's residuals and Jacobian blocks at ``it``, by term name (the
+        frame terms alone without ``temporal``)."""
+        out = {}
         for name, term in TERMS.items():
             if not temporal and name in _TEMPORAL:
                 continue
             b = term(self, it, irls)
             if b is not None:
-                out.append(b)
+                out[name] = b
         return out
 
-    def linearize(self, x: RobotTrajectory, temporal: bool = True):
-        """Cost, banded Gauss-Newton system, gradient and the IRLS weights at ``x``."""
+    def linearize(self, x: RobotTrajectory, temporal: bool = True) -> Linearization:
+        """Cost, banded Gauss-Newton system, gradient, the IRLS weights and the frame terms'
+        costs frame by frame at ``x``, from one kinematics pass."""
         it = self.iterate(x, jacobians=True)
         irls = irls_weights(self, it)
-        total, system, grad = assemble(self.blocks(it, irls, temporal), self.frames, self.vars_per_frame, 6, temporal)
-        return total, system, grad, irls
+        blocks = self.blocks(it, irls, temporal)
+        total, system, grad = assemble(list(blocks.values()), self.frames, self.vars_per_frame, 6, temporal)
+        return Linearization(total, system, grad, irls, self._frame_costs(blocks))
 
-    def cost(self, x: RobotTrajectory, irls: dict[str, np.ndarray], temporal: bool = True) -> float:
-        return cost(self.blocks(self.iterate(x, jacobians=False), irls, temporal))
+    def cost(self, x: RobotTrajectory, irls: dict[str, np.ndarray] | None, temporal: bool = True) -> float:
+        """The cost at ``x`` with the IRLS weights ``irls`` (None: those at ``x`` itself)."""
+        it = self.iterate(x, jacobians=False)
+        return cost(list(self.blocks(it, irls_weights(self, it) if irls is None else irls, temporal).values()))
 
     def frame_costs(self, x: RobotTrajectory, irls: dict[str, np.ndarray]) -> np.ndarray:
         """Cost (T,) of the frame terms, frame by frame."""
-        blocks = self.blocks(self.iterate(x, jacobians=False), irls, temporal=False)
-        return sum((np.sum(b.residual**2, axis=1) for b in blocks), np.zeros(self.frames))
+        return self._frame_costs(self.blocks(self.iterate(x, jacobians=False), irls, temporal=False))
+
+    def _frame_costs(self, blocks: dict[str, Blocks]) -> np.ndarray:
+        """The frame terms' part of ``blocks``, summed frame by frame (T,)."""
+        return sum((np.sum(b.residual**2, axis=1) for name, b in blocks.items() if name not in _TEMPORAL),
+                   np.zeros(self.frames))
 
     def select(self, x: RobotTrajectory, candidate: RobotTrajectory, frames: np.ndarray) -> RobotTrajectory:
         """``candidate`` on ``frames`` (T,) bool, ``x`` elsewhere."""
@@ -271,6 +281,6 @@ def solve(problem: Problem, start: RobotTrajectory) -> tuple[RobotTrajectory, Ph
         projected = limit_speeds(x.joints, problem.velocity_limit_per_frame * (1.0 - 1e-9))
         info.speed_shift = float(np.abs(projected - x.joints).max(initial=0.0))
         x.joints = projected
-    info.cost = problem.cost(x, irls_weights(problem, problem.iterate(x, jacobians=False)))
+    info.cost = problem.cost(x, None)
     info.seconds = time.perf_counter() - clock
     return x, info
