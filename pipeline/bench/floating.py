@@ -38,6 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def floating_pairs(robot_name: str, cfg: Any, config: Any, chunks: list, near_limit: float) -> dict[str, Any]:
     """The floating contact pairs of one robot over ``chunks`` (see the module docstring)."""
     from pipeline.bench.retarget import posed_chunks
+    from pipeline.retarget.metrics import CONTACT_TOLERANCE_M
     from pipeline.skeleton import FOOT_REGIONS
     from pipeline.skeleton import JOINT_INDEX as J
 
@@ -50,7 +51,7 @@ def floating_pairs(robot_name: str, cfg: Any, config: Any, chunks: list, near_li
         frames = out.frames
         contact_pairs += int(frames.contacts.sum())
         targets = out.reference
-        raised_targets += int((frames.contacts & (targets.foot_points[..., 2].min(axis=-1) > 0.01)).sum())
+        raised_targets += int((frames.contacts & (targets.foot_points[..., 2].min(axis=-1) > CONTACT_TOLERANCE_M)).sum())
         if not frames.floating_fails.any():
             continue
         q = out.trajectory.joints

@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from pipeline.skeleton import FOOT_REGIONS
 from pipeline.skeleton import JOINT_INDEX as J
 
-#: Each leg's side (its SMPL joint names' prefix) and its foot-point regions.
-_LEGS = (("left", (0, 1)), ("right", (2, 3)))
+#: Each leg's side (its SMPL joint names' prefix) and the indices of its foot regions.
+_LEGS = tuple((side, [r for r, name in enumerate(FOOT_REGIONS) if name.startswith(f"{side}_")])
+              for side in ("left", "right"))
 
 
 def stance_shift(target_soles: np.ndarray, human_soles: np.ndarray, contacts: np.ndarray,
@@ -101,7 +103,6 @@ def stand_on_stance_feet(joints: np.ndarray, foot_points: np.ndarray, human_foot
     out_joints, out_feet = joints.copy(), foot_points.copy()
     blend = int(round(blend_s * fps))
     for side, regions in _LEGS:
-        regions = list(regions)
         shift = stance_shift(foot_points[:, regions][..., 2].min(axis=-1),
                              human_foot_points[:, regions][..., 2].min(axis=-1), contacts[:, regions], blend)
         moved = np.abs(shift) > 0.0

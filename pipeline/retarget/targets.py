@@ -73,12 +73,12 @@ def make_targets(robot: RobotModel, proportions: RobotProportions, joints: np.nd
     scaled[..., 2] -= ground
     feet[..., 2] -= ground
     contacts = np.asarray(contacts, bool)
+    root_rot = pelvis_frames(scaled)  # the stance correction moves the legs below the hips only
     if stance_blend_s is not None:  # the human's sole heights above its own majority level
         human_feet = foot_points.copy()
         human_feet[..., 2] -= estimate_ground(foot_points, ground_band)
-        scaled, feet = stand_on_stance_feet(scaled, feet, human_feet, contacts, pelvis_frames(scaled)[..., 0],
-                                            fps, stance_blend_s)
-    return targets_from_joints(robot, fps, scaled, feet, contacts, pelvis_frames(scaled))
+        scaled, feet = stand_on_stance_feet(scaled, feet, human_feet, contacts, root_rot[..., 0], fps, stance_blend_s)
+    return targets_from_joints(robot, fps, scaled, feet, contacts, root_rot)
 
 
 def targets_from_joints(robot: RobotModel, fps: float, joints: np.ndarray, foot_points: np.ndarray,
