@@ -186,6 +186,32 @@ def test_a_clip_exported_into_another_dialect_reads_and_retargets_like_the_origi
         assert abs(ours[metric] - theirs[metric]) <= 1.0, (metric, theirs[metric], ours[metric])
 
 
+def test_the_dialect_control_wobbles_a_real_clip_smoothly_and_carries_the_feet(motions_dir, options):
+    """The dialect benchmark's control (pipeline.bench.dialect.wobbled) on a real CMU clip: every
+    joint moves by at most the amplitude on each axis, smoothly (no frame-to-frame step beyond
+    what a 1 Hz sine of that amplitude allows, so curation's jerk and speed measures barely see
+    it), the same seed gives the same clip and another seed another, and each foot region's
+    points move exactly as the joint that carries them."""
+    from pipeline.bench.dialect import wobbled
+    from pipeline.skeleton import JOINT_INDEX
+
+    original = read_bvh_motion(motions_dir / "cmu_bvh" / "131_03.bvh", "131_03", options)
+    amplitude = 0.003
+    moved = wobbled(original, amplitude, seed=0)
+    offset = moved.joints.astype(np.float64) - original.joints
+    assert np.abs(offset).max() <= amplitude * (1 + 1e-3) and np.abs(offset).max() > 0.9 * amplitude
+    step = np.abs(np.diff(offset, axis=0)).max()
+    assert step <= 2 * np.pi * 1.0 * amplitude / original.fps * 1.01, step
+    carriers = ("left_ankle", "left_foot", "right_ankle", "right_foot")  # heel, toe, heel, toe
+    feet = moved.foot_points.astype(np.float64) - original.foot_points
+    for region, joint in enumerate(carriers):
+        np.testing.assert_allclose(feet[:, region], np.broadcast_to(offset[:, JOINT_INDEX[joint], None], feet[:, region].shape),
+                                   atol=1e-6)
+    np.testing.assert_array_equal(wobbled(original, amplitude, seed=0).joints, moved.joints)
+    assert not np.allclose(wobbled(original, amplitude, seed=1).joints, moved.joints)
+    assert moved.num_frames == original.num_frames and moved.clip_id == original.clip_id
+
+
 def test_a_point_in_a_joint_frame_lands_where_the_child_joint_is(motions_dir, skeleton_maps):
     """The toe given as the foot joint plus the toe joint's OFFSET (the file's units, the foot's
     frame) reproduces the toe joint of the plain map on a real CMU file, to float precision."""

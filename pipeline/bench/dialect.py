@@ -10,7 +10,15 @@ difference over the chunks both versions kept (a chunk is the same chunk when it
 same frame of the same clip), which separates the retargeting's difference from curation's
 (a chunk near a criterion's threshold may be kept in one version only).
 
-    python -m pipeline.bench dialect [--robots g1,h1_2] [--clips N] [--json out.json]
+A control reads the difference against the measurement's own noise floor: the original clips
+again, each joint moved by a smooth offset of ``--control-mm`` millimetres (sines of 0.3-1 Hz
+per axis, a fresh draw per ``--controls`` seed, :func:`wobbled`), far below what the metrics'
+thresholds (1 cm, 10 cm/s) resolve and below the joint-centre error of any motion capture. The
+largest change it gives each figure is printed beside the dialect's: a dialect difference of
+that size is within what the same recording, perturbed by millimetres, gives.
+
+    python -m pipeline.bench dialect [--robots g1,h1_2] [--clips N] [--controls 10] [--control-mm 3]
+                                     [--json out.json]
 """
 
 from __future__ import annotations
@@ -79,8 +87,29 @@ def reexported(motions, dialect, tmp: Path, options, lead_in_s: float = 0.5):
     return out
 
 
-def compare(source: str, robots: list[str], clips: int | None, overrides: list[str] = ()) -> dict[str, Any]:
-    """Both versions' figures and their differences (points) per robot."""
+def wobbled(motion, amplitude_m: float, seed: int):
+    """``motion`` (canonical, Z-up, metres) with every joint moved by a smooth offset of at most
+    ``amplitude_m`` per axis: ``amplitude_m sin(2 pi f t + phase)`` with a frequency ``f`` of
+    0.3-1 Hz and a phase drawn per joint and axis from ``seed``. Each foot region's points move
+    with the joint that carries them (a heel with its ankle, a toe with its toe base)."""
+    from dataclasses import replace
+
+    from pipeline.skeleton import FOOT_REGIONS, JOINT_INDEX, NUM_JOINTS
+
+    rng = np.random.default_rng(seed)
+    frequency = rng.uniform(0.3, 1.0, (NUM_JOINTS, 3))
+    phase = rng.uniform(0.0, 2.0 * np.pi, (NUM_JOINTS, 3))
+    t = np.arange(motion.num_frames)[:, None, None] / motion.fps
+    offset = (amplitude_m * np.sin(2.0 * np.pi * frequency * t + phase)).astype(np.float32)  # (T, 22, 3)
+    carrier = [JOINT_INDEX[r.replace("_heel", "_ankle").replace("_toe", "_foot")] for r in FOOT_REGIONS]
+    return replace(motion, joints=motion.joints + offset,
+                   foot_points=motion.foot_points + offset[:, carrier, None, :])
+
+
+def compare(source: str, robots: list[str], clips: int | None, overrides: list[str] = (), controls: int = 0,
+            control_m: float = 0.003) -> dict[str, Any]:
+    """Both versions' figures and their differences (points) per robot, and with ``controls``
+    the differences that :func:`wobbled` originals (seeds 0 .. controls - 1) give."""
     from dataclasses import replace
 
     from pipeline.config import compose
@@ -121,6 +150,15 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
             "only_original": only(set(rows_a) - set(rows_b), rejected_b),
             "only_reexported": only(set(rows_b) - set(rows_a), rejected_a),
             "common_chunks": len(both), "common_difference_points": {k: cb[k] - ca[k] for k in FIGURES}}
+        if controls:
+            runs = []
+            for seed in range(controls):
+                rows_c = retarget_chunks([wobbled(m, control_m, seed) for m in original], robot, cfg, source)[0]
+                c = figures(list(rows_c.values()))
+                runs.append({"seed": seed, "chunks": len(rows_c), "difference_points": {k: c[k] - a[k] for k in FIGURES}})
+            result["robots"][robot]["control"] = {
+                "amplitude_m": control_m, "runs": runs,
+                "largest_difference_points": {k: max(abs(r["difference_points"][k]) for r in runs) for k in FIGURES}}
     return result
 
 
@@ -128,7 +166,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from pipeline.parallel import single_thread
 
     single_thread()
-    result = compare(args.source, args.robots.split(","), args.clips)
+    result = compare(args.source, args.robots.split(","), args.clips, controls=args.controls,
+                     control_m=args.control_mm / 1000.0)
     result["benchmark"], result["machine"] = "dialect", machine()
     print(f"{len(result['clips'])} clips of {result['source']} re-exported as {result['dialect']}; "
           f"calibrated: {', '.join(result['calibrations']) or 'nothing'}")
@@ -136,10 +175,13 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         print(f"{robot}: chunks {entry['chunks'][0]} / {entry['chunks'][1]}, {entry['common_chunks']} kept by both "
               f"(only the original: {', '.join(entry['only_original']) or 'none'}; only the re-export: "
               f"{', '.join(entry['only_reexported']) or 'none'}); columns: original, re-export, difference, "
-              f"difference on the chunks both kept")
+              f"difference on the chunks both kept" + (f", largest change of {args.controls} controls "
+                                                       f"({args.control_mm:g} mm wobble)" if args.controls else ""))
+        control = entry.get("control", {}).get("largest_difference_points", {})
         for k in FIGURES:
-            print(f"  {k:26s} {entry['original'][k]:6.1f} {entry['reexported'][k]:6.1f}  "
-                  f"{entry['difference_points'][k]:+5.1f}  {entry['common_difference_points'][k]:+5.1f}")
+            print(f"  {k:26s} {entry['original'][k]:6.2f} {entry['reexported'][k]:6.2f}  "
+                  f"{entry['difference_points'][k]:+6.2f}  {entry['common_difference_points'][k]:+6.2f}"
+                  + (f"  {control[k]:5.2f}" if control else ""))
     return result
 
 
@@ -148,3 +190,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--source", default="cmu_bvh")
     parser.add_argument("--robots", default="g1,h1_2")
     parser.add_argument("--clips", type=int, help="only the first N clips")
+    parser.add_argument("--controls", type=int, default=10,
+                        help="control runs of the original clips under a smooth wobble (0: none)")
+    parser.add_argument("--control-mm", type=float, default=3.0, help="the control wobble's amplitude (mm)")
