@@ -188,28 +188,42 @@ def test_a_clip_exported_into_another_dialect_reads_and_retargets_like_the_origi
 
 def test_the_dialect_control_wobbles_a_real_clip_smoothly_and_carries_the_feet(motions_dir, options):
     """The dialect benchmark's control (pipeline.bench.dialect.wobbled) on a real CMU clip: every
-    joint moves by at most the amplitude on each axis, smoothly (no frame-to-frame step beyond
-    what a 1 Hz sine of that amplitude allows, so curation's jerk and speed measures barely see
-    it), the same seed gives the same clip and another seed another, and each foot region's
-    points move exactly as the joint that carries them."""
+    joint moves, each by its own offset of at most the amplitude on each axis, smoothly (no
+    frame-to-frame step beyond what a 1 Hz sine of that amplitude allows) and not as a constant
+    shift (every joint and axis changes sign over the clip, which a 0.3 Hz sine does within
+    3.3 s); each foot moves rigidly, its toe base and both its regions' points exactly as its
+    ankle; the same seed gives the same clip and another seed another; a clip posed from
+    body-model parameters is refused (curation would pose it anew)."""
     from pipeline.bench.dialect import wobbled
+    from pipeline.motion import SmplParams
     from pipeline.skeleton import JOINT_INDEX
 
     original = read_bvh_motion(motions_dir / "cmu_bvh" / "131_03.bvh", "131_03", options)
+    assert original.num_frames / original.fps > 2 / 0.3
     amplitude = 0.003
     moved = wobbled(original, amplitude, seed=0)
-    offset = moved.joints.astype(np.float64) - original.joints
-    assert np.abs(offset).max() <= amplitude * (1 + 1e-3) and np.abs(offset).max() > 0.9 * amplitude
+    offset = moved.joints.astype(np.float64) - original.joints  # (T, 22, 3)
+    assert np.abs(offset).max() <= amplitude * (1 + 1e-3)
+    assert (np.abs(offset).max(axis=(0, 2)) > 0.5 * amplitude).all()  # every joint moves
+    assert ((offset.max(axis=0) > 0) & (offset.min(axis=0) < 0)).all()  # no constant shift
     step = np.abs(np.diff(offset, axis=0)).max()
     assert step <= 2 * np.pi * 1.0 * amplitude / original.fps * 1.01, step
-    carriers = ("left_ankle", "left_foot", "right_ankle", "right_foot")  # heel, toe, heel, toe
-    feet = moved.foot_points.astype(np.float64) - original.foot_points
-    for region, joint in enumerate(carriers):
-        np.testing.assert_allclose(feet[:, region], np.broadcast_to(offset[:, JOINT_INDEX[joint], None], feet[:, region].shape),
-                                   atol=1e-6)
+    hips = offset[:, [JOINT_INDEX["left_hip"], JOINT_INDEX["right_hip"]]]
+    assert np.abs(hips[:, 0] - hips[:, 1]).max() > 0.5 * amplitude  # joints move apart, not together
+    feet = moved.foot_points.astype(np.float64) - original.foot_points  # (T, 4, 22, 3)
+    for side, regions in (("left", (0, 1)), ("right", (2, 3))):  # heel, toe of each foot
+        ankle = offset[:, JOINT_INDEX[f"{side}_ankle"]]
+        np.testing.assert_allclose(offset[:, JOINT_INDEX[f"{side}_foot"]], ankle, atol=1e-6)
+        for region in regions:
+            np.testing.assert_allclose(feet[:, region], np.broadcast_to(ankle[:, None], feet[:, region].shape),
+                                       atol=1e-6)
     np.testing.assert_array_equal(wobbled(original, amplitude, seed=0).joints, moved.joints)
     assert not np.allclose(wobbled(original, amplitude, seed=1).joints, moved.joints)
     assert moved.num_frames == original.num_frames and moved.clip_id == original.clip_id
+    posed = original.replace(params=SmplParams(np.zeros((original.num_frames, 3)), np.zeros((original.num_frames, 3)),
+                                               np.zeros((original.num_frames, 21, 3)), np.zeros(10), "neutral", "y"))
+    with pytest.raises(ValueError, match="131_03.*body-model parameters"):
+        wobbled(posed, amplitude, seed=0)
 
 
 def test_a_point_in_a_joint_frame_lands_where_the_child_joint_is(motions_dir, skeleton_maps):

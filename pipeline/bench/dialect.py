@@ -10,12 +10,14 @@ difference over the chunks both versions kept (a chunk is the same chunk when it
 same frame of the same clip), which separates the retargeting's difference from curation's
 (a chunk near a criterion's threshold may be kept in one version only).
 
-A control reads the difference against the measurement's own noise floor: the original clips
-again, each joint moved by a smooth offset of ``--control-mm`` millimetres (sines of 0.3-1 Hz
-per axis, a fresh draw per ``--controls`` seed, :func:`wobbled`), far below what the metrics'
-thresholds (1 cm, 10 cm/s) resolve and below the joint-centre error of any motion capture. The
-largest change it gives each figure is printed beside the dialect's: a dialect difference of
-that size is within what the same recording, perturbed by millimetres, gives.
+A control reads the difference against the measurement's own resolution: the original clips
+again, each joint moved by a smooth offset of ``--control-mm`` millimetres per axis (sines of
+0.3-1 Hz, a fresh draw per ``--controls`` seed, each foot moved rigidly with its ankle:
+:func:`wobbled`), well below the joint-centre error of motion capture but not below every
+threshold (it adds up to 1.9 cm/s per axis, which can move a foot across the planted labels'
+10 cm/s). Printed beside the dialect's difference: the least and greatest difference the
+controls give each figure, and how far the re-export and the control move the joints
+(:func:`displacement_mm`).
 
     python -m pipeline.bench dialect [--robots g1,h1_2] [--clips N] [--controls 10] [--control-mm 3]
                                      [--json out.json]
@@ -32,6 +34,8 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from pipeline.bench import machine
+from pipeline.motion import HumanMotion
+from pipeline.skeleton import FOOT_REGIONS, JOINT_INDEX, NUM_JOINTS, SMPL_JOINTS
 
 #: The figures compared (percentages).
 FIGURES = ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetration", "non_skating",
@@ -87,23 +91,38 @@ def reexported(motions, dialect, tmp: Path, options, lead_in_s: float = 0.5):
     return out
 
 
-def wobbled(motion, amplitude_m: float, seed: int):
-    """``motion`` (canonical, Z-up, metres) with every joint moved by a smooth offset of at most
-    ``amplitude_m`` per axis: ``amplitude_m sin(2 pi f t + phase)`` with a frequency ``f`` of
-    0.3-1 Hz and a phase drawn per joint and axis from ``seed``. Each foot region's points move
-    with the joint that carries them (a heel with its ankle, a toe with its toe base)."""
-    from dataclasses import replace
-
-    from pipeline.skeleton import FOOT_REGIONS, JOINT_INDEX, NUM_JOINTS
-
+def wobbled(motion: HumanMotion, amplitude_m: float, seed: int) -> HumanMotion:
+    """``motion`` (canonical, Z-up, metres; a positional source's) with every joint moved by a
+    smooth offset of at most ``amplitude_m`` per axis: ``amplitude_m sin(2 pi f t + phase)``
+    with a frequency ``f`` of 0.3-1 Hz and a phase drawn per joint and axis from ``seed``. Each
+    foot moves as one rigid body: its toe base and both its sole regions' points take its
+    ankle's offset, so the sole stays where the foot's joints put it. Rotations (``global_rot``)
+    are kept. A clip posed from body-model parameters is refused: curation poses it anew from
+    them, which would undo the wobble."""
+    if motion.params is not None:
+        raise ValueError(f"{motion.source_file}: clip {motion.clip_id} is posed from body-model parameters; "
+                         "the wobble control is for positional sources")
     rng = np.random.default_rng(seed)
     frequency = rng.uniform(0.3, 1.0, (NUM_JOINTS, 3))
     phase = rng.uniform(0.0, 2.0 * np.pi, (NUM_JOINTS, 3))
     t = np.arange(motion.num_frames)[:, None, None] / motion.fps
     offset = (amplitude_m * np.sin(2.0 * np.pi * frequency * t + phase)).astype(np.float32)  # (T, 22, 3)
-    carrier = [JOINT_INDEX[r.replace("_heel", "_ankle").replace("_toe", "_foot")] for r in FOOT_REGIONS]
-    return replace(motion, joints=motion.joints + offset,
-                   foot_points=motion.foot_points + offset[:, carrier, None, :])
+    ankle_of_region = [JOINT_INDEX[f"{r.split('_')[0]}_ankle"] for r in FOOT_REGIONS]
+    for side in ("left", "right"):
+        offset[:, JOINT_INDEX[f"{side}_foot"]] = offset[:, JOINT_INDEX[f"{side}_ankle"]]
+    return motion.replace(joints=motion.joints + offset,
+                          foot_points=motion.foot_points + offset[:, ankle_of_region, None, :])
+
+
+def displacement_mm(moved: list[HumanMotion], original: list[HumanMotion]) -> dict[str, float]:
+    """Median over clips and frames of how far (mm, 3D) each SMPL joint of ``moved`` lies from
+    the same frame of ``original``, and of the foot points (clips of equal length)."""
+    joints = np.concatenate([np.linalg.norm(m.joints - o.joints, axis=-1) for m, o in zip(moved, original)])
+    feet = np.concatenate([np.linalg.norm(m.foot_points - o.foot_points, axis=-1).reshape(-1)
+                           for m, o in zip(moved, original)])
+    out = {name: 1e3 * float(np.median(joints[:, i])) for i, name in enumerate(SMPL_JOINTS)}
+    out["foot_points"] = 1e3 * float(np.median(feet))
+    return out
 
 
 def compare(source: str, robots: list[str], clips: int | None, overrides: list[str] = (), controls: int = 0,
@@ -127,7 +146,10 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
         other = reexported(original, dialect, Path(tmp), replace(options, skeleton_map="auto"))
     result: dict[str, Any] = {"source": source, "clips": [c for _, c in files], "dialect": dialect.name,
                               "calibrations": sorted({f"{f.check}: {f.severity}" for m in other for f in m.checks
-                                                      if f.severity != "ok"}), "robots": {}}
+                                                      if f.severity != "ok"}),
+                              "reexport_displacement_mm": displacement_mm(other, original), "robots": {}}
+    if controls:
+        result["control_displacement_mm"] = displacement_mm([wobbled(m, control_m, 0) for m in original], original)
 
     def figures(rows: list[dict[str, float]]) -> dict[str, float]:
         pooled = aggregate(rows)
@@ -155,10 +177,12 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
             for seed in range(controls):
                 rows_c = retarget_chunks([wobbled(m, control_m, seed) for m in original], robot, cfg, source)[0]
                 c = figures(list(rows_c.values()))
-                runs.append({"seed": seed, "chunks": len(rows_c), "difference_points": {k: c[k] - a[k] for k in FIGURES}})
+                runs.append({"seed": seed, "chunks": len(rows_c), "kept_by_both": len(set(rows_c) & set(rows_a)),
+                             "difference_points": {k: c[k] - a[k] for k in FIGURES}})
             result["robots"][robot]["control"] = {
                 "amplitude_m": control_m, "runs": runs,
-                "largest_difference_points": {k: max(abs(r["difference_points"][k]) for r in runs) for k in FIGURES}}
+                "range_points": {k: [min(r["difference_points"][k] for r in runs),
+                                     max(r["difference_points"][k] for r in runs)] for k in FIGURES}}
     return result
 
 
@@ -171,17 +195,23 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     result["benchmark"], result["machine"] = "dialect", machine()
     print(f"{len(result['clips'])} clips of {result['source']} re-exported as {result['dialect']}; "
           f"calibrated: {', '.join(result['calibrations']) or 'nothing'}")
+    for label, key in (("re-export", "reexport_displacement_mm"), ("control, seed 0", "control_displacement_mm")):
+        if key in result:
+            moved = result[key]
+            print(f"  {label} moves the joints by (median, mm): " + ", ".join(
+                f"{name} {moved[name]:.1f}" for name in ("pelvis", "left_hip", "left_knee", "left_ankle", "left_foot",
+                                                          "spine1", "left_wrist", "foot_points")))
     for robot, entry in result["robots"].items():
         print(f"{robot}: chunks {entry['chunks'][0]} / {entry['chunks'][1]}, {entry['common_chunks']} kept by both "
               f"(only the original: {', '.join(entry['only_original']) or 'none'}; only the re-export: "
               f"{', '.join(entry['only_reexported']) or 'none'}); columns: original, re-export, difference, "
-              f"difference on the chunks both kept" + (f", largest change of {args.controls} controls "
-                                                       f"({args.control_mm:g} mm wobble)" if args.controls else ""))
-        control = entry.get("control", {}).get("largest_difference_points", {})
+              f"difference on the chunks both kept" + (f", the {args.controls} controls' differences, least to "
+                                                       f"greatest ({args.control_mm:g} mm wobble)" if args.controls else ""))
+        control = entry.get("control", {}).get("range_points", {})
         for k in FIGURES:
             print(f"  {k:26s} {entry['original'][k]:6.2f} {entry['reexported'][k]:6.2f}  "
                   f"{entry['difference_points'][k]:+6.2f}  {entry['common_difference_points'][k]:+6.2f}"
-                  + (f"  {control[k]:5.2f}" if control else ""))
+                  + (f"  {control[k][0]:+6.2f} .. {control[k][1]:+6.2f}" if control else ""))
     return result
 
 
