@@ -114,3 +114,37 @@ def test_a_killed_writer_s_temporary_file_goes_with_the_next_write(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["part-00000.parquet", "part-00001.parquet"]
     assert target.read_bytes() == b"whole" and other.read_bytes() == b"other shard"
     assert os.stat(target).st_mode & 0o777 == os.stat(other).st_mode & 0o777
+
+
+def test_the_parquet_benchmark_s_layouts_hold_the_stages_values(tmp_path):
+    """pipeline.bench.parquet on the real CMU BVH samples, made into shards by the stages' own
+    functions: its stored-layout options lay the files out as the stages do (the check raises
+    otherwise), and the flat-list and bytes-per-row layouts hold, row by row, exactly the values
+    of every per-frame column (nulls where the stored column has them, booleans as bytes)."""
+    import pyarrow as pa
+
+    from pipeline.bench.parquet import binary_rows, flat_lists, stage_tables
+
+    tables = stage_tables(["dataset=shared"], "cmu_bvh", tmp_path)
+    assert tables["human_motion"].num_rows == 5 and tables["curated"].num_rows > 0
+    checked = 0
+    for table in tables.values():
+        flat, binary = flat_lists(table), binary_rows(table)
+        assert flat.column_names == binary.column_names == table.column_names
+        for name in table.column_names:
+            column = table.column(name)
+            if not (pa.types.is_list(column.type) and pa.types.is_fixed_size_list(column.type.value_type)):
+                assert flat.column(name).equals(column) and binary.column(name).equals(column)
+                continue
+            width = column.type.value_type.list_size
+            dtype = np.bool_ if column.type.value_type.value_type == pa.bool_() else np.float32
+            for row, frames in enumerate(frames_values(column, width)):
+                listed, raw = flat.column(name)[row].as_py(), binary.column(name)[row].as_py()
+                if frames is None:
+                    assert listed is None and raw is None
+                    continue
+                np.testing.assert_array_equal(np.asarray(listed, dtype=dtype), frames.reshape(-1))
+                np.testing.assert_array_equal(np.frombuffer(raw, dtype=np.uint8 if dtype == np.bool_ else dtype)
+                                              .astype(dtype), frames.reshape(-1))
+                checked += 1
+    assert checked > 50
