@@ -143,8 +143,34 @@ def test_the_parquet_benchmark_s_layouts_hold_the_stages_values(tmp_path):
                 if frames is None:
                     assert listed is None and raw is None
                     continue
+                assert listed is not None and raw is not None and len(listed) == frames.size
                 np.testing.assert_array_equal(np.asarray(listed, dtype=dtype), frames.reshape(-1))
                 np.testing.assert_array_equal(np.frombuffer(raw, dtype=np.uint8 if dtype == np.bool_ else dtype)
                                               .astype(dtype), frames.reshape(-1))
                 checked += 1
+            assert flat.column(name).type == pa.list_(column.type.value_type.value_type)
+            assert binary.column(name).type == pa.large_binary()
     assert checked > 50
+
+
+def test_the_parquet_benchmark_s_layouts_hold_chunked_sliced_and_null_rows():
+    """The same conversions on a per-frame column built to need every path the stages' tables
+    do not (rows of differing lengths with nulls between them, two chunks, a slice that starts
+    inside the first chunk)."""
+    import pyarrow as pa
+
+    from pipeline.bench.parquet import binary_rows, flat_lists
+
+    rows = [np.arange(6, dtype=np.float32).reshape(2, 3), None, np.full((3, 3), 7.5, np.float32), None,
+            -np.ones((1, 3), np.float32)]
+    column = pa.chunked_array([frames_column(rows[:3], 3), frames_column(rows[3:], 3)])
+    table = pa.table({"x": column, "n": pa.array(range(5))}).slice(1)
+    flat, binary = flat_lists(table), binary_rows(table)
+    for row, frames in enumerate(rows[1:]):
+        listed, raw = flat.column("x")[row].as_py(), binary.column("x")[row].as_py()
+        if frames is None:
+            assert listed is None and raw is None
+        else:
+            assert np.array_equal(np.asarray(listed, np.float32), frames.reshape(-1))
+            assert np.array_equal(np.frombuffer(raw, np.float32), frames.reshape(-1))
+    assert flat.column("n").to_pylist() == binary.column("n").to_pylist() == [1, 2, 3, 4]

@@ -13,8 +13,8 @@ quality on this machine; they are never part of the tests.
   Cholesky, terms, assembly, loop) (:mod:`pipeline.bench.profile`);
 * ``dialect``: the CMU samples re-exported into another BVH dialect and read back through its
   plain map retarget as the originals do (:mod:`pipeline.bench.dialect`);
-* ``parquet``: what the stored layout of per-frame arrays costs curation, against layouts that
-  keep the same values (:mod:`pipeline.bench.parquet`);
+* ``parquet``: what the stored layout of per-frame arrays costs ingest and curation, against
+  layouts that keep the same values (:mod:`pipeline.bench.parquet`);
 * ``floating``: the contact frames where PhySINK leaves a sole above the floor, with the
   target, hip and joint-limit figures that explain them (:mod:`pipeline.bench.floating`).
 """

@@ -1,4 +1,4 @@
-"""Benchmark ``parquet``: what the stored layout of per-frame arrays costs curation.
+"""Benchmark ``parquet``: what the stored layout of per-frame arrays costs ingest and curation.
 
 A source's human-motion and curated-chunk shards are made exactly as the stages make them
 (ingest, then curation, into a temporary directory), and each table is encoded into memory and
@@ -7,18 +7,21 @@ thread) in the stored layout and in alternatives that keep the same values:
 
 * ``nested``: what the stages write, a ``list<fixed_size_list<float32, width>>`` per row (each
   frame one fixed-size list: pandas sees a list of frames), zstd level 1 with the options of
-  :func:`pipeline.io.parquet.write_table` (:data:`STORED`; the benchmark checks that they lay
-  out a stage's file as the stage did: row groups, codecs, encodings, no dictionary, no
-  statistics); also with lz4 and uncompressed;
+  :func:`pipeline.io.parquet.write_table` (:data:`STORED`: its codec, level and row-group size
+  are that module's constants; the benchmark checks that they write the first shard of each
+  table with the stage's codecs, encodings, dictionary and statistics settings and compressed
+  sizes); also with lz4 and uncompressed;
 * ``flat``: one ``list<float32>`` per row, the frames concatenated (the width is the schema's);
 * ``binary``: one ``large_binary`` per row, the frames' float32 bytes (opaque to pandas and to
   Parquet's own statistics), zstd level 1 and uncompressed.
 
 Boolean per-frame arrays are converted the same way (bytes for ``binary``). Reported per table
-and layout: megabytes, encode and decode milliseconds, and the microseconds per frame that the
-stages' three Parquet operations (ingest encodes the human motion, curation decodes it and
-encodes the curated chunks) cost per frame of human motion, against the 10 microseconds a frame
-has in all at 100,000 output frames per second per core.
+and layout: megabytes, encode and decode milliseconds, and the microseconds per frame of human
+motion of the stages' three large Parquet operations (ingest encodes the human motion,
+curation decodes it and encodes the curated chunks; the skeleton checks and the chunk report
+they also write are small and left out), against the 10 microseconds a frame has in all at
+100,000 output frames per second per core. Each table is timed as one file (the stages write
+one per shard), so per-file overheads are left out.
 
     python -m pipeline.bench parquet [--source synthetic] [--repeats 20] [--json out.json] [overrides ...]
 """
@@ -65,16 +68,26 @@ def _per_frame_columns(table: pa.Table, convert: Callable[[pa.ListArray, int], p
     return pa.table(columns)
 
 
+def _value_offsets(array: pa.ListArray, width: int, itemsize: int = 1) -> np.ndarray:
+    """Each row's first value (times ``itemsize`` bytes) in the concatenated values, int64."""
+    return array.offsets.to_numpy().astype(np.int64) * width * itemsize
+
+
 def _flat(array: pa.ListArray, width: int) -> pa.Array:
-    offsets = pa.array(array.offsets.to_numpy() * width, pa.int32())
+    """One ``list<value>`` per row: the row's frames concatenated."""
+    offsets = _value_offsets(array, width)
+    if offsets[-1] > np.iinfo(np.int32).max:
+        raise ValueError(f"{offsets[-1]} values do not fit a list array's int32 offsets")
+    offsets = pa.array(offsets.astype(np.int32))
     return pa.ListArray.from_arrays(offsets, pa.array(_values(array), array.type.value_type.value_type),
                                     mask=array.is_null() if array.null_count else None)
 
 
 def _binary(array: pa.ListArray, width: int) -> pa.Array:
+    """One ``large_binary`` per row: the row's values as bytes."""
     values = _values(array)
     values = values.astype(np.uint8) if values.dtype == np.bool_ else values
-    offsets = array.offsets.to_numpy().astype(np.int64) * width * values.itemsize
+    offsets = _value_offsets(array, width, values.itemsize)
     validity = array.buffers()[0] if array.null_count else None
     return pa.Array.from_buffers(pa.large_binary(), len(array),
                                  [validity, pa.py_buffer(offsets), pa.py_buffer(values.tobytes())])
@@ -107,7 +120,10 @@ LAYOUTS: tuple[tuple[str, Callable[[pa.Table], pa.Table], dict[str, Any]], ...] 
 
 
 def time_layout(table: pa.Table, options: dict[str, Any], repeats: int) -> dict[str, float]:
-    """Bytes, and the best encode and decode seconds over ``repeats``, of ``table`` in memory."""
+    """Megabytes, and the best encode and decode seconds over ``repeats`` (at least 1), of
+    ``table`` written into memory with ``options`` and read back."""
+    if repeats < 1:
+        raise ValueError(f"repeats must be at least 1, not {repeats}")
     encode = decode = float("inf")
     for _ in range(repeats):
         sink = pa.BufferOutputStream()
@@ -124,13 +140,15 @@ def time_layout(table: pa.Table, options: dict[str, Any], repeats: int) -> dict[
 
 
 def _layout(metadata: pq.FileMetaData) -> list[tuple[Any, ...]]:
-    """How a Parquet file is laid out: per row group its rows and, per column, the codec, the
-    encodings, whether it has a dictionary page and statistics."""
+    """How a Parquet file is laid out: per row group its rows and, per column chunk, the codec,
+    the encodings, whether it has a dictionary page and statistics, and its compressed size
+    (which a different compression level or page size changes)."""
     out = []
     for g in range(metadata.num_row_groups):
         group = metadata.row_group(g)
+        columns = (group.column(i) for i in range(group.num_columns))
         out.append((group.num_rows, *((c.path_in_schema, c.compression, c.encodings, c.has_dictionary_page,
-                                       c.is_stats_set) for c in (group.column(i) for i in range(group.num_columns)))))
+                                       c.is_stats_set, c.total_compressed_size) for c in columns)))
     return out
 
 
@@ -154,7 +172,8 @@ def stage_tables(overrides: list[str], source: str, root: Path) -> dict[str, pa.
         first = pq.read_table(paths[0])
         sink = pa.BufferOutputStream()
         pq.write_table(first, sink, **STORED)
-        if _layout(pq.ParquetFile(pa.BufferReader(sink.getvalue())).metadata) != _layout(pq.ParquetFile(paths[0]).metadata):
+        written = pq.ParquetFile(pa.BufferReader(sink.getvalue())).metadata
+        if _layout(written) != _layout(pq.ParquetFile(paths[0]).metadata):
             raise AssertionError(f"{paths[0]}: the benchmark's stored-layout options do not write the stage's "
                                  "layout; update STORED to pipeline.io.parquet.write_table's options")
         tables[kind] = pa.concat_tables([first] + [pq.read_table(p) for p in paths[1:]])
@@ -162,6 +181,7 @@ def stage_tables(overrides: list[str], source: str, root: Path) -> dict[str, pa.
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Every layout of :data:`LAYOUTS` on the source's two tables; prints and returns them."""
     from pipeline.parallel import single_thread
 
     single_thread()
@@ -184,11 +204,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
           "MB, encode ms, decode ms per table; the stages' Parquet microseconds per human frame "
           "(10 in all at 100,000 frames/s)")
     for row in rows:
-        print(f"  {row['layout']:26s}" + "".join(
-            f"  {kind} {row[kind]['megabytes']:6.2f} MB {1e3 * row[kind]['encode_s']:7.1f} {1e3 * row[kind]['decode_s']:7.1f}"
-            for kind in tables) + f"   {row['stage_us_per_human_frame']:6.2f} us/frame")
-    return {"benchmark": "parquet", "machine": machine(), "source": args.source, "overrides": list(args.overrides),
-            "frames": frames, "rows_per_table": {k: t.num_rows for k, t in tables.items()}, "layouts": rows}
+        cells = [f"{kind} {row[kind]['megabytes']:6.2f} MB {1e3 * row[kind]['encode_s']:7.1f} "
+                 f"{1e3 * row[kind]['decode_s']:7.1f}" for kind in tables]
+        print(f"  {row['layout']:26s}  " + "  ".join(cells) + f"   {row['stage_us_per_human_frame']:6.2f} us/frame")
+    return {"benchmark": "parquet", "machine": machine(), "source": args.source,
+            "overrides": list(args.overrides), "frames": frames,
+            "rows_per_table": {k: t.num_rows for k, t in tables.items()}, "layouts": rows}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
