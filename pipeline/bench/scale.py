@@ -14,7 +14,9 @@ retargeting charged for the kept chunk frames per input frame that curation meas
 overlap, and rejected motion is never retargeted); hours of motion per core-hour follow. The
 projection for PHUMA (73 h, 76,000 clips, 7.9 million frames at 30 fps) on 64 cores: per stage,
 its frames / (throughput of one worker x 64 x the parallel efficiency measured with 2 workers),
-summed over stages.
+summed over stages. Storage: the Parquet bytes each stage wrote per frame it processed
+(ingest and curation per input frame, retargeting per retargeted frame), and the projection for
+PHUMA's frames (retargeting charged, as above, for the kept chunk frames per input frame).
 """
 
 from __future__ import annotations
@@ -39,6 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", default="1,2")
     parser.add_argument("--cores", type=int, default=64, help="cores of the projected machine")
     parser.add_argument("--json", type=Path)
+    parser.add_argument("--workdir", type=Path,
+                        help="where the stages' shards go while they run, removed at the end (default: the "
+                             "system's temporary directory; the benchmark prints the bytes per frame)")
 
 
 def _measured(job: tuple[Callable[[Any], Any], Any]) -> tuple[Any, int, int]:
@@ -46,6 +51,11 @@ def _measured(job: tuple[Callable[[Any], Any], Any]) -> tuple[Any, int, int]:
     fn, item = job
     result = fn(item)
     return result, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, os.getpid()
+
+
+def _parquet_bytes(*directories: Path) -> int:
+    """Bytes of the Parquet files under ``directories``."""
+    return sum(p.stat().st_size for d in directories for p in d.rglob("*.parquet"))
 
 
 def _stage(fn, items: list, workers: int, name: str) -> tuple[list, dict[str, float]]:
@@ -85,7 +95,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     result: dict[str, Any] = {"benchmark": "scale", "machine": machine(), "clips_per_kind": per_kind,
                               "stages": {}, "phuma": PHUMA, "cores": args.cores}
     for n in workers:
-        with tempfile.TemporaryDirectory() as tmp:
+        if args.workdir:
+            args.workdir.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=args.workdir) as tmp:
             dirs = {d: Path(tmp) / d for d in ("human", "checks", "curated", "report", "robot", "metrics", "frames")}
             for d in dirs.values():
                 d.mkdir()
@@ -95,7 +107,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             result["input_clips"] = sum(r.clips for r in ingested)
             curated, curate = _stage(curate_shard, curate_tasks(cfg, "synthetic", sorted(dirs["human"].glob("part-*.parquet")),
                                                                 dirs["curated"], dirs["report"]), n, "curate")
-            stages = [("ingest", ingest, frames), ("curate", curate, frames)]
+            stages = [("ingest", ingest, frames, _parquet_bytes(dirs["human"], dirs["checks"])),
+                      ("curate", curate, frames, _parquet_bytes(dirs["curated"], dirs["report"]))]
             for name, robot in robots.items():
                 tasks, chunks = [], 0
                 for i, path in enumerate(sorted(dirs["curated"].glob("part-*.parquet"))):
@@ -107,17 +120,18 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                                               metrics_path=str(out["metrics"]), frames_path=str(out["frames"]),
                                               robot=robot, config=retarget_cfg, evaluate_chunks=0))
                 retargeted, retarget = _stage(retarget_shard, tasks, n, f"retarget {name}")
-                stages.append((f"retarget_{name}", retarget, sum(r.frames for r in retargeted)))
+                stages.append((f"retarget_{name}", retarget, sum(r.frames for r in retargeted),
+                               _parquet_bytes(*(dirs[d] / name for d in ("robot", "metrics", "frames")))))
                 result.setdefault("retarget_chunks", {})[name] = sum(r.chunks for r in retargeted)
-            for name, stats, count in stages:
-                entry = result["stages"].setdefault(name, {"frames": count})
+            for name, stats, count, written in stages:
+                entry = result["stages"].setdefault(name, {"frames": count, "bytes_per_frame": written / count})
                 entry[f"workers_{n}"] = {**stats, "frames_per_second": count / stats["seconds"]}
             result["stages"]["curate"]["kept_chunks"] = sum(r.kept_chunks for r in curated)
             result["kept_chunk_frames_per_input_frame"] = sum(r.kept_frames for r in curated) / frames
         print(f"{n} worker(s): " + ", ".join(
             f"{s} {e[f'workers_{n}']['frames_per_second']:.0f} frames/s (peak {e[f'workers_{n}']['peak_rss_mb_per_worker']:.0f} MB)"
             for s, e in result["stages"].items()))
-    total, core_seconds_per_frame = 0.0, 0.0
+    total, core_seconds_per_frame, stored = 0.0, 0.0, 0.0
     kept = result["kept_chunk_frames_per_input_frame"]
     for name, entry in result["stages"].items():
         one = entry[f"workers_{workers[0]}"]["frames_per_second"] / workers[0]
@@ -127,9 +141,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         seconds = PHUMA["frames"] * share / (one * args.cores * min(efficiency, 1.0))
         entry["parallel_efficiency"] = efficiency
         entry["projected_phuma_seconds"] = seconds
+        entry["projected_phuma_gb"] = PHUMA["frames"] * share * entry["bytes_per_frame"] / 1e9
         total += seconds
+        stored += entry["projected_phuma_gb"]
         core_seconds_per_frame += share / one
     result["projected_phuma_seconds"] = total
+    result["projected_phuma_gb"] = stored
     result["core_seconds_per_input_frame"] = core_seconds_per_frame
     result["hours_of_motion_per_core_hour"] = 1.0 / (30.0 * core_seconds_per_frame)
     print(f"end to end ({', '.join(result['stages'])}): {result['hours_of_motion_per_core_hour']:.2f} hours of "
@@ -137,4 +154,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     print(f"projected PHUMA ({PHUMA['frames']:,} frames) on {args.cores} cores: {total / 60:.1f} min "
           + ", ".join(f"{s} {e['projected_phuma_seconds'] / 60:.1f} min (efficiency {e['parallel_efficiency']:.2f})"
                       for s, e in result["stages"].items()))
+    print(f"Parquet written per frame of each stage: " + ", ".join(
+        f"{s} {e['bytes_per_frame'] / 1e3:.2f} kB" for s, e in result["stages"].items())
+          + f"; projected for PHUMA: {stored:.1f} GB (" + ", ".join(
+              f"{s} {e['projected_phuma_gb']:.1f}" for s, e in result["stages"].items()) + ")")
     return result
