@@ -4,8 +4,8 @@ per worker, hours of motion per core-hour and the projected wall time for the PH
 
 Ingest and curation process the whole synthetic dataset (``--hours``); retargeting processes
 the first ``--retarget-chunks`` kept chunks for each robot (retargeting 100 hours takes hours of
-CPU: its throughput per core is what matters, and a few hundred chunks, 16 to a shard, are
-enough to keep 2 workers balanced). Each (stage, workers) run gets a fresh ``LocalCluster`` (one
+CPU: its throughput per core is what matters, and a few hundred chunks, one curated shard of
+8 clips' chunks per task, are enough to keep 2 workers balanced). Each (stage, workers) run gets a fresh ``LocalCluster`` (one
 thread per worker), so a worker's peak resident memory (``ru_maxrss``, reported by every task)
 is that stage's.
 
@@ -42,8 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--cores", type=int, default=64, help="cores of the projected machine")
     parser.add_argument("--json", type=Path)
     parser.add_argument("--workdir", type=Path,
-                        help="where the stages' shards go while they run, removed at the end (default: the "
-                             "system's temporary directory; the benchmark prints the bytes per frame)")
+                        help="a folder for the stages' shards: each pass (worker count) writes them into a "
+                             "temporary folder inside it, removed after the pass (default: the system's "
+                             "temporary directory; a 100-hour pass holds about 13 GB)")
 
 
 def _measured(job: tuple[Callable[[Any], Any], Any]) -> tuple[Any, int, int]:
@@ -94,9 +95,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     workers = [int(w) for w in args.workers.split(",")]
     result: dict[str, Any] = {"benchmark": "scale", "machine": machine(), "clips_per_kind": per_kind,
                               "stages": {}, "phuma": PHUMA, "cores": args.cores}
+    if args.workdir:
+        args.workdir.mkdir(parents=True, exist_ok=True)
     for n in workers:
-        if args.workdir:
-            args.workdir.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=args.workdir) as tmp:
             dirs = {d: Path(tmp) / d for d in ("human", "checks", "curated", "report", "robot", "metrics", "frames")}
             for d in dirs.values():
@@ -124,7 +125,11 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                                _parquet_bytes(*(dirs[d] / name for d in ("robot", "metrics", "frames")))))
                 result.setdefault("retarget_chunks", {})[name] = sum(r.chunks for r in retargeted)
             for name, stats, count, written in stages:
-                entry = result["stages"].setdefault(name, {"frames": count, "bytes_per_frame": written / count})
+                entry = result["stages"].setdefault(name, {"frames": count, "bytes_written": written,
+                                                           "bytes_per_frame": written / count})
+                if entry["bytes_written"] != written:  # the stages write the same bytes with any worker count
+                    raise RuntimeError(f"{name} wrote {written} bytes with {n} workers, {entry['bytes_written']} "
+                                       f"with {workers[0]}")
                 entry[f"workers_{n}"] = {**stats, "frames_per_second": count / stats["seconds"]}
             result["stages"]["curate"]["kept_chunks"] = sum(r.kept_chunks for r in curated)
             result["kept_chunk_frames_per_input_frame"] = sum(r.kept_frames for r in curated) / frames
@@ -154,7 +159,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     print(f"projected PHUMA ({PHUMA['frames']:,} frames) on {args.cores} cores: {total / 60:.1f} min "
           + ", ".join(f"{s} {e['projected_phuma_seconds'] / 60:.1f} min (efficiency {e['parallel_efficiency']:.2f})"
                       for s, e in result["stages"].items()))
-    print(f"Parquet written per frame of each stage: " + ", ".join(
+    print("Parquet written per frame of each stage: " + ", ".join(
         f"{s} {e['bytes_per_frame'] / 1e3:.2f} kB" for s, e in result["stages"].items())
           + f"; projected for PHUMA: {stored:.1f} GB (" + ", ".join(
               f"{s} {e['projected_phuma_gb']:.1f}" for s, e in result["stages"].items()) + ")")
