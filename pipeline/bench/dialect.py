@@ -148,8 +148,9 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
                               "calibrations": sorted({f"{f.check}: {f.severity}" for m in other for f in m.checks
                                                       if f.severity != "ok"}),
                               "reexport_displacement_mm": displacement_mm(other, original), "robots": {}}
-    if controls:
-        result["control_displacement_mm"] = displacement_mm([wobbled(m, control_m, 0) for m in original], original)
+    wobbles = [[wobbled(m, control_m, seed) for m in original] for seed in range(controls)]
+    if wobbles:
+        result["control_displacement_mm"] = displacement_mm(wobbles[0], original)
 
     def figures(rows: list[dict[str, float]]) -> dict[str, float]:
         pooled = aggregate(rows)
@@ -172,10 +173,10 @@ def compare(source: str, robots: list[str], clips: int | None, overrides: list[s
             "only_original": only(set(rows_a) - set(rows_b), rejected_b),
             "only_reexported": only(set(rows_b) - set(rows_a), rejected_a),
             "common_chunks": len(both), "common_difference_points": {k: cb[k] - ca[k] for k in FIGURES}}
-        if controls:
+        if wobbles:
             runs = []
-            for seed in range(controls):
-                rows_c = retarget_chunks([wobbled(m, control_m, seed) for m in original], robot, cfg, source)[0]
+            for seed, motions in enumerate(wobbles):
+                rows_c = retarget_chunks(motions, robot, cfg, source)[0]
                 c = figures(list(rows_c.values()))
                 runs.append({"seed": seed, "chunks": len(rows_c), "kept_by_both": len(set(rows_c) & set(rows_a)),
                              "difference_points": {k: c[k] - a[k] for k in FIGURES}})
