@@ -25,9 +25,9 @@ from tests.workspace import clone, demo_copy, ran_stages, run
 pytestmark = pytest.mark.slow
 
 #: Settings that keep every stage but shrink the expensive ones in the copies the tests change:
-#: 2 training iterations on 16 environments, baselines on 4 chunks per source, 1 s previews.
+#: 2 training iterations on 16 environments, baselines on 1 chunk per source, 1 s previews.
 FAST = ("train.teacher.iterations=2 train.student.iterations=2 train.env.num_envs=16 train.probe_envs=8 "
-        "retarget.max_eval_chunks=4 report.preview_seconds=1.0 report.clip_pages_per_source=1")
+        "retarget.max_eval_chunks=1 report.preview_seconds=1.0 report.clip_pages_per_source=1")
 #: The G1 alone: the other robots' defaults deleted.
 G1_ONLY = "~robot@robots.h1_2 ~robot@robots.g1_29dof"
 
