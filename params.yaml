@@ -150,7 +150,7 @@ catalog:
       path: data/synthetic/retarget_metrics
       format: parquet
       schema: retarget_metrics
-      schema_version: 4
+      schema_version: 5
       license: inherits the source's
     retarget_frames:
       description: Per-frame quality of the dataset method's chunks (foot heights
@@ -378,6 +378,10 @@ retarget:
     hinge_margin: 0.1
     hinge_margin_m: 0.005
     ground_touch_m: 0.0175
+    contact_rounds: 2
+    contact_iterations: 2
+    contact_slack_m: 0.0075
+    contact_boost: 30.0
   ik:
     posture_cost: 0.01
     iterations: 4

@@ -36,6 +36,10 @@ solver:                    # Levenberg-Marquardt (pipeline.retarget.physink.Solv
   hinge_margin: 0.1        # speed hinges gain curvature from 90% of their limit
   hinge_margin_m: 0.005    # the penetration hinge from 5 mm above the ground
   ground_touch_m: 0.0175   # grounding also where the target sole is this near the floor (null: planted frames only)
+  contact_rounds: 2        # contact continuation: rounds that raise the ground weight of lifted contacts (0: off)
+  contact_iterations: 2    # banded iterations per round
+  contact_slack_m: 0.0075  # a labelled contact's sole point higher than this is lifted (m)
+  contact_boost: 30.0      # factor on a lifted contact's ground weight per round
 
 ik:                        # mink baseline (pipeline.retarget.ik.IkSettings)
   posture_cost: 0.01

@@ -23,7 +23,7 @@ CURATED_CHUNK_VERSION = 3
 CHUNK_REPORT_VERSION = 2
 REJECTS_VERSION = 1
 ROBOT_MOTION_VERSION = 1
-RETARGET_METRICS_VERSION = 4
+RETARGET_METRICS_VERSION = 5
 MOTION_CLIPS_VERSION = 1
 TRACKING_VERSION = 2
 TRAINING_CURVE_VERSION = 1
@@ -161,6 +161,7 @@ RETARGET_METRICS = _schema("retarget_metrics", RETARGET_METRICS_VERSION, [
     *[pa.field(q, pa.float64()) for q in QUALITY],
     pa.field("iterations", pa.int32(), nullable=False),  # solver iterations (deterministic)
     pa.field("speed_projection_rad", pa.float64(), nullable=False),  # largest joint change by the final speed projection
+    pa.field("enforced_contacts", pa.int32(), nullable=False),  # contact pairs whose ground weight the continuation raised
 ])
 
 #: Per-frame quality of the dataset method's chunks (pipeline.retarget.metrics.FrameQuality): foot

@@ -15,6 +15,12 @@ block-banded (:mod:`pipeline.retarget.normal_equations`) and each step is one ba
 solve. The minimiser is :mod:`pipeline.retarget.levenberg_marquardt`; derivatives are Pinocchio's
 (:mod:`pipeline.robots.kinematics`).
 
+Contacts: the ground term is a penalty, so where it loses to the fidelity terms a labelled
+contact can stay lifted. After the banded iterations, :func:`enforce_contacts` raises the
+ground weight on exactly those (frame, region) pairs whose sole point is still above
+``contact_slack_m`` and iterates again (a penalty continuation, at most ``contact_rounds``
+times); chunks whose contacts all touch are not changed.
+
 Joint positions: with ``limits`` on, the iterate never leaves the box ``limit_factor`` x the MJCF
 range: steps are projected onto it and variables held at a bound by the gradient are fixed for
 the step (active set), so every output satisfies the limits exactly. Joint speeds: the hinge
@@ -24,6 +30,7 @@ term does nearly all the work; a final projection (:func:`limit_speeds`) makes t
 
 from __future__ import annotations
 
+import copy
 import functools
 import time
 from dataclasses import dataclass
@@ -67,7 +74,8 @@ class SolverSettings:
     for the damping, trust region and tolerance). IRLS epsilons (m) and hinge margins: see
     :mod:`pipeline.retarget.terms`. ``ground_touch_m``: the grounding term also holds a region
     whose target sole's lowest point is within this height (m) of the floor (``None``: only
-    the planted contact labels)."""
+    the planted contact labels). ``contact_rounds``, ``contact_iterations``, ``contact_slack_m``, ``contact_boost``:
+    :func:`enforce_contacts`."""
 
     max_iterations: int = 8
     frame_iterations: int = 2
@@ -81,6 +89,10 @@ class SolverSettings:
     hinge_margin: float = 0.1
     hinge_margin_m: float = 0.005
     ground_touch_m: float | None = 0.0175
+    contact_rounds: int = 2
+    contact_iterations: int = 2
+    contact_slack_m: float = 0.0075
+    contact_boost: float = 30.0
 
     def lm(self) -> LmSettings:
         return LmSettings(damping=self.damping, max_retries=self.max_retries, backtracks=self.backtracks,
@@ -133,7 +145,8 @@ class Problem:
         grounded = contacts.copy()
         if settings.ground_touch_m is not None:
             grounded |= targets.foot_points[..., 2].min(axis=-1) <= settings.ground_touch_m
-        self.grounded = grounded.astype(np.float64)
+        self.grounded = grounded
+        self.ground_weights = grounded.astype(np.float64)  # (T, 4), raised by enforce_contacts
         self.skate_pairs = (contacts[:-1] | contacts[1:]).astype(np.float64)  # (T-1, 4)
         self.velocity_limit_per_frame = robot.velocity_limit * self.dt  # rad per frame, every joint
         self.default_pose = robot.pose_vector(robot.config.default_pose)
@@ -150,6 +163,18 @@ class Problem:
         # is local, as Pinocchio's
         points, jac = self.kin.points_and_jacobians(q, np.float32, self.columns, x.root_rot)
         return Iterate(x, points, jac, self.robot.bone_points)
+
+    def lifted_contacts(self, x: RobotTrajectory) -> np.ndarray:
+        """(T, 4) bool: the contact-labelled regions whose sole point is higher than
+        ``settings.contact_slack_m`` above the ground (z = 0) at ``x``."""
+        z = self.iterate(x, jacobians=False).points[:, self.robot.foot_points, 2]
+        return self.targets.contacts & (z > self.settings.contact_slack_m)
+
+    def with_ground_weights(self, ground_weights: np.ndarray) -> Problem:
+        """The same problem with the grounding term's per-(frame, region) weights (T, 4)."""
+        other = copy.copy(self)
+        other.ground_weights = ground_weights
+        return other
 
     def free(self, joints: np.ndarray) -> np.ndarray:
         """The free joints' columns (..., num_free_joints) of per-joint values (..., n)."""
@@ -257,11 +282,36 @@ class PhysinkInfo(SolveInfo):
 
     box_shift: float = 0.0
     speed_shift: float = 0.0
+    enforced_contacts: int = 0  # (frame, region) pairs whose ground weight enforce_contacts raised
+
+
+def enforce_contacts(problem: Problem, x: RobotTrajectory, info: PhysinkInfo) -> RobotTrajectory:
+    """Penalty continuation on the contact labels: while some labelled contact's sole point is
+    higher than ``settings.contact_slack_m`` (:meth:`Problem.lifted_contacts`), multiply the
+    ground weight of exactly those (frame, region) pairs by ``settings.contact_boost`` and run
+    up to ``settings.contact_iterations`` banded iterations again from ``x``, at most
+    ``settings.contact_rounds`` times. Without
+    the ground term, or with every contact touching, ``x`` is returned unchanged."""
+    settings = problem.settings
+    if not problem.weights.ground:
+        return x
+    weights = problem.ground_weights.copy()
+    raised = np.zeros(weights.shape, dtype=bool)
+    for _ in range(settings.contact_rounds):
+        lifted = problem.lifted_contacts(x)
+        if not lifted.any():
+            break
+        weights[lifted] *= settings.contact_boost
+        raised |= lifted
+        x = banded(problem.with_ground_weights(weights), x, settings.contact_iterations, settings.lm(), info)
+    info.enforced_contacts = int(raised.sum())
+    return x
 
 
 def solve(problem: Problem, start: RobotTrajectory) -> tuple[RobotTrajectory, PhysinkInfo]:
-    """PhySINK from ``start``: frame-wise iterations, the banded iterations, and, with the speed
-    limits on, the exact joint-speed projection. The joints that are not free are set to the
+    """PhySINK from ``start``: frame-wise iterations, the banded iterations, the contact
+    continuation (:func:`enforce_contacts`) and, with the speed limits on, the exact joint-speed
+    projection. The joints that are not free are set to the
     default pose when the posture term is on (their optimum) and kept as ``start`` has them
     otherwise (no term moves them)."""
     clock = time.perf_counter()
@@ -277,6 +327,7 @@ def solve(problem: Problem, start: RobotTrajectory) -> tuple[RobotTrajectory, Ph
         x.joints = clipped
     x = frame_wise(problem, x, settings.frame_iterations, settings.lm(), info)
     x = banded(problem, x, settings.max_iterations, settings.lm(), info)
+    x = enforce_contacts(problem, x, info)
     if weights.limits and weights.feasibility_velocity:
         projected = limit_speeds(x.joints, problem.velocity_limit_per_frame * (1.0 - 1e-9))
         info.speed_shift = float(np.abs(projected - x.joints).max(initial=0.0))

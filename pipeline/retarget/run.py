@@ -61,8 +61,9 @@ class RetargetConfig:
 @dataclass
 class RetargetResult:
     """A retargeted chunk, the shape-adapted targets its quality is measured against, its
-    quality, the solver's seconds and iterations, and how far the final exact joint-speed
-    projection moved any joint (rad; 0 when it did not run)."""
+    quality, the solver's seconds and iterations, how far the final exact joint-speed
+    projection moved any joint (rad; 0 when it did not run) and how many (frame, region)
+    contact pairs the contact continuation enforced (:func:`~pipeline.retarget.physink.enforce_contacts`)."""
 
     method: str
     trajectory: RobotTrajectory
@@ -72,6 +73,7 @@ class RetargetResult:
     seconds: float
     iterations: int
     speed_projection_rad: float = 0.0
+    enforced_contacts: int = 0
 
 
 class Retargeter:
@@ -96,6 +98,15 @@ class Retargeter:
         pelvis = int(np.flatnonzero(self.robot.keypoint_smpl == 0)[0])
         return RobotTrajectory(targets.keypoints[:, pelvis].copy(), targets.root_rot.copy(), joints)
 
+    def problem(self, method: str, targets: Targets) -> Problem:
+        """The least-squares problem of ``method`` (any but ``ik``) on ``targets``: PhySINK's
+        terms with the method's weights, on the targets turned within the robot's foot twist
+        (:mod:`pipeline.retarget.twist`) when the method has ``twist``."""
+        weights = self.config.weights(method)
+        reachable = targets if not weights.twist else twisted(self.robot, targets, pelvis_twist(
+            targets.root_rot, targets.foot_points, targets.contacts, self.proportions.foot_yaw, targets.fps))
+        return Problem(self.robot, self.kin, reachable, weights, self.config.solver)
+
     def run(self, method: str, joints: np.ndarray, foot_points: np.ndarray, contacts: np.ndarray,
             fps: float, planted: np.ndarray | None = None, global_rot: np.ndarray | None = None) -> RetargetResult:
         """Retarget one chunk (shape-adapted joints are computed here) with ``method``;
@@ -111,14 +122,11 @@ class Retargeter:
             qpos = self._ik.solve(targets.keypoints, start.root_pos[0], matrix_to_quat(start.root_rot[0]))
             trajectory = RobotTrajectory(*qpos_to_trajectory(qpos))
             iterations = self.config.ik.iterations * targets.num_frames
-            projection = 0.0
+            projection, enforced = 0.0, 0
         else:
-            weights = self.config.weights(method)
-            reachable = targets if not weights.twist else twisted(self.robot, targets, pelvis_twist(
-                targets.root_rot, targets.foot_points, targets.contacts, self.proportions.foot_yaw, fps))
-            problem = Problem(self.robot, self.kin, reachable, weights, self.config.solver)
-            trajectory, info = solve(problem, self.start(reachable))
-            iterations, projection = info.iterations, info.speed_shift
+            problem = self.problem(method, targets)
+            trajectory, info = solve(problem, self.start(problem.targets))
+            iterations, projection, enforced = info.iterations, info.speed_shift, info.enforced_contacts
         seconds = time.perf_counter() - clock
         # every method is measured against the shape-adapted targets, untouched (IK solved
         # unadapted ones, PhySINK twist-limited ones)
@@ -131,4 +139,4 @@ class Retargeter:
             links = link_orientation_errors(rotations, self.rest_rotations, human)
         quality, frames = clip_quality(self.robot, reference, points, trajectory.joints, trajectory.root_pos,
                                        planted, links)
-        return RetargetResult(method, trajectory, reference, quality, frames, seconds, iterations, projection)
+        return RetargetResult(method, trajectory, reference, quality, frames, seconds, iterations, projection, enforced)

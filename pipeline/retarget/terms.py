@@ -196,7 +196,7 @@ def ground(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Blocks
     if not weight:
         return None
     z, dz = _sole_heights(problem, it)
-    sw = np.sqrt(weight * problem.grounded)  # (T, 4)
+    sw = np.sqrt(weight * problem.ground_weights)  # (T, 4)
     return FrameBlocks(z * sw, None if dz is None else _scaled(dz, sw))
 
 
