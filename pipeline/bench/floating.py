@@ -11,7 +11,7 @@ and in the target (a rolled pelvis, widened to the robot's hips, lifts one leg);
 joints within ``--near-limit`` rad of a bound on that frame. Also counted: the contact pairs
 whose target sole is more than 1 cm up (the targets and the contact labels disagree there, and
 only the grounding term brings the robot down), and the contact pairs whose ground weight the
-contact continuation raised (:func:`pipeline.retarget.physink.enforce_contacts`).
+contact continuation boosted (:func:`pipeline.retarget.physink.enforce_contacts`).
 
     python -m pipeline.bench floating [--robots h1_2] [--json out.json] [hydra overrides ...]
 """
@@ -46,13 +46,13 @@ def floating_pairs(robot_name: str, cfg: Any, config: Any, chunks: list, near_li
     rt, posed = posed_chunks(cfg, config, robot_name, chunks)
     robot = rt.robot
     hips = [J["left_hip"], J["right_hip"]]
-    rows, contact_pairs, raised_targets, enforced, enforced_chunks = [], 0, 0, 0, 0
+    rows, contact_pairs, raised_targets, boosted, boosted_chunks = [], 0, 0, 0, 0
     for (source, motion, _, _), ((joints, feet), contacts, planted, fps, _) in zip(chunks, posed):
         out = rt.run(config.method, joints, feet, contacts, fps, planted)
         frames = out.frames
         contact_pairs += int(frames.contacts.sum())
-        enforced += out.enforced_contacts
-        enforced_chunks += out.enforced_contacts > 0
+        boosted += out.boosted_contacts
+        boosted_chunks += out.boosted_contacts > 0
         targets = out.reference
         raised_targets += int((frames.contacts & (targets.foot_points[..., 2].min(axis=-1) > CONTACT_TOLERANCE_M)).sum())
         if not frames.floating_fails.any():
@@ -70,8 +70,8 @@ def floating_pairs(robot_name: str, cfg: Any, config: Any, chunks: list, near_li
                 "joints_near_limit": [robot.joint_names[j] for j in np.flatnonzero(near)]})
     return {"contact_pairs": contact_pairs, "floating_pairs": len(rows),
             "non_floating": 100.0 * (1.0 - len(rows) / max(contact_pairs, 1)),
-            "raised_target_pairs": raised_targets, "enforced_contact_pairs": enforced,
-            "enforced_chunks": enforced_chunks, "chunks": len(chunks), "pairs": rows}
+            "raised_target_pairs": raised_targets, "boosted_contact_pairs": boosted,
+            "boosted_chunks": boosted_chunks, "chunks": len(chunks), "pairs": rows}
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
@@ -93,8 +93,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         print(f"{robot}: {entry['floating_pairs']} of {entry['contact_pairs']} contact pairs float "
               f"(non-floating {entry['non_floating']:.2f}%); the target sole is over 1 cm up on "
               f"{entry['raised_target_pairs']} ({100 * entry['raised_target_pairs'] / max(entry['contact_pairs'], 1):.0f}%); "
-              f"the contact continuation raised the ground weight of {entry['enforced_contact_pairs']} "
-              f"in {entry['enforced_chunks']} of {entry['chunks']} chunks; "
+              f"the contact continuation boosted the ground weight of {entry['boosted_contact_pairs']} "
+              f"in {entry['boosted_chunks']} of {entry['chunks']} chunks; "
               f"sole cm robot / target / human, "
               f"left hip over right cm human / target, joints within {args.near_limit} rad of a bound")
         for row in entry["pairs"]:

@@ -161,7 +161,7 @@ RETARGET_METRICS = _schema("retarget_metrics", RETARGET_METRICS_VERSION, [
     *[pa.field(q, pa.float64()) for q in QUALITY],
     pa.field("iterations", pa.int32(), nullable=False),  # solver iterations (deterministic)
     pa.field("speed_projection_rad", pa.float64(), nullable=False),  # largest joint change by the final speed projection
-    pa.field("enforced_contacts", pa.int32(), nullable=False),  # contact pairs whose ground weight the continuation raised
+    pa.field("boosted_contacts", pa.int32(), nullable=False),  # contact pairs whose ground weight the contact continuation boosted
 ])
 
 #: Per-frame quality of the dataset method's chunks (pipeline.retarget.metrics.FrameQuality): foot

@@ -74,8 +74,8 @@ class SolverSettings:
     for the damping, trust region and tolerance). IRLS epsilons (m) and hinge margins: see
     :mod:`pipeline.retarget.terms`. ``ground_touch_m``: the grounding term also holds a region
     whose target sole's lowest point is within this height (m) of the floor (``None``: only
-    the planted contact labels). ``contact_rounds``, ``contact_iterations``, ``contact_slack_m``, ``contact_boost``:
-    :func:`enforce_contacts`."""
+    the planted contact labels). ``contact_rounds``, ``contact_iterations``,
+    ``contact_slack_m`` and ``contact_boost``: :func:`enforce_contacts`."""
 
     max_iterations: int = 8
     frame_iterations: int = 2
@@ -145,8 +145,7 @@ class Problem:
         grounded = contacts.copy()
         if settings.ground_touch_m is not None:
             grounded |= targets.foot_points[..., 2].min(axis=-1) <= settings.ground_touch_m
-        self.grounded = grounded
-        self.ground_weights = grounded.astype(np.float64)  # (T, 4), raised by enforce_contacts
+        self.ground_weights = grounded.astype(np.float64)  # (T, 4); enforce_contacts boosts some
         self.skate_pairs = (contacts[:-1] | contacts[1:]).astype(np.float64)  # (T-1, 4)
         self.velocity_limit_per_frame = robot.velocity_limit * self.dt  # rad per frame, every joint
         self.default_pose = robot.pose_vector(robot.config.default_pose)
@@ -171,9 +170,10 @@ class Problem:
         return self.targets.contacts & (z > self.settings.contact_slack_m)
 
     def with_ground_weights(self, ground_weights: np.ndarray) -> Problem:
-        """The same problem with the grounding term's per-(frame, region) weights (T, 4)."""
+        """The same problem (a shallow copy: everything else shared, read-only) with the
+        grounding term's per-(frame, region) weights ``ground_weights`` (T, 4), copied."""
         other = copy.copy(self)
-        other.ground_weights = ground_weights
+        other.ground_weights = np.array(ground_weights, dtype=np.float64)
         return other
 
     def free(self, joints: np.ndarray) -> np.ndarray:
@@ -278,33 +278,38 @@ def limit_speeds(joints: np.ndarray, limit: np.ndarray, sweeps: int = 200) -> np
 class PhysinkInfo(SolveInfo):
     """The solve's bookkeeping plus how far the final projections moved the joints (rad):
     ``box_shift`` (clipping the start onto the joint box) and ``speed_shift`` (the exact joint
-    speed projection at the end), each the largest change of any joint at any frame."""
+    speed projection at the end), each the largest change of any joint at any frame; and
+    ``boosted_contacts``, the (frame, region) pairs whose ground weight :func:`enforce_contacts`
+    boosted. ``cost`` is the final cost of the problem as given (unboosted weights); ``history``
+    holds the cost each iteration started from, under the weights that iteration used."""
 
     box_shift: float = 0.0
     speed_shift: float = 0.0
-    enforced_contacts: int = 0  # (frame, region) pairs whose ground weight enforce_contacts raised
+    boosted_contacts: int = 0
 
 
 def enforce_contacts(problem: Problem, x: RobotTrajectory, info: PhysinkInfo) -> RobotTrajectory:
     """Penalty continuation on the contact labels: while some labelled contact's sole point is
-    higher than ``settings.contact_slack_m`` (:meth:`Problem.lifted_contacts`), multiply the
-    ground weight of exactly those (frame, region) pairs by ``settings.contact_boost`` and run
-    up to ``settings.contact_iterations`` banded iterations again from ``x``, at most
-    ``settings.contact_rounds`` times. Without
-    the ground term, or with every contact touching, ``x`` is returned unchanged."""
+    more than ``settings.contact_slack_m`` (m, world z) above the ground
+    (:meth:`Problem.lifted_contacts`), multiply the ground weight of exactly those (frame,
+    region) pairs by ``settings.contact_boost`` (compounding: a pair lifted in both of two
+    rounds ends at the boost squared) and run up to ``settings.contact_iterations`` banded
+    iterations again from ``x``, at most ``settings.contact_rounds`` times. Every method with
+    the grounding term runs it. Without the ground term, or with no contact lifted, ``x`` is
+    returned as it is."""
     settings = problem.settings
     if not problem.weights.ground:
         return x
-    weights = problem.ground_weights.copy()
-    raised = np.zeros(weights.shape, dtype=bool)
+    weights = problem.ground_weights
+    boosted = np.zeros(weights.shape, dtype=bool)
     for _ in range(settings.contact_rounds):
         lifted = problem.lifted_contacts(x)
         if not lifted.any():
             break
-        weights[lifted] *= settings.contact_boost
-        raised |= lifted
+        weights = weights * np.where(lifted, settings.contact_boost, 1.0)
+        boosted |= lifted
         x = banded(problem.with_ground_weights(weights), x, settings.contact_iterations, settings.lm(), info)
-    info.enforced_contacts = int(raised.sum())
+    info.boosted_contacts = int(boosted.sum())
     return x
 
 

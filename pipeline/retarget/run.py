@@ -63,7 +63,7 @@ class RetargetResult:
     """A retargeted chunk, the shape-adapted targets its quality is measured against, its
     quality, the solver's seconds and iterations, how far the final exact joint-speed
     projection moved any joint (rad; 0 when it did not run) and how many (frame, region)
-    contact pairs the contact continuation enforced (:func:`~pipeline.retarget.physink.enforce_contacts`)."""
+    contact pairs the contact continuation boosted (:func:`~pipeline.retarget.physink.enforce_contacts`)."""
 
     method: str
     trajectory: RobotTrajectory
@@ -73,7 +73,7 @@ class RetargetResult:
     seconds: float
     iterations: int
     speed_projection_rad: float = 0.0
-    enforced_contacts: int = 0
+    boosted_contacts: int = 0
 
 
 class Retargeter:
@@ -122,11 +122,11 @@ class Retargeter:
             qpos = self._ik.solve(targets.keypoints, start.root_pos[0], matrix_to_quat(start.root_rot[0]))
             trajectory = RobotTrajectory(*qpos_to_trajectory(qpos))
             iterations = self.config.ik.iterations * targets.num_frames
-            projection, enforced = 0.0, 0
+            projection, boosted = 0.0, 0
         else:
             problem = self.problem(method, targets)
             trajectory, info = solve(problem, self.start(problem.targets))
-            iterations, projection, enforced = info.iterations, info.speed_shift, info.enforced_contacts
+            iterations, projection, boosted = info.iterations, info.speed_shift, info.boosted_contacts
         seconds = time.perf_counter() - clock
         # every method is measured against the shape-adapted targets, untouched (IK solved
         # unadapted ones, PhySINK twist-limited ones)
@@ -139,4 +139,4 @@ class Retargeter:
             links = link_orientation_errors(rotations, self.rest_rotations, human)
         quality, frames = clip_quality(self.robot, reference, points, trajectory.joints, trajectory.root_pos,
                                        planted, links)
-        return RetargetResult(method, trajectory, reference, quality, frames, seconds, iterations, projection, enforced)
+        return RetargetResult(method, trajectory, reference, quality, frames, seconds, iterations, projection, boosted)

@@ -85,12 +85,12 @@ def _metric_row(motion: HumanMotion, clip_id: str, method: str, result: Retarget
     """A row of the per-chunk quality table; ``result`` None: the method failed on the chunk."""
     row = {"chunk_id": motion.clip_id, "clip_id": clip_id, "method": method, "failed": result is None,
            "frames": motion.num_frames, "contact_pairs": 0, "skating_pairs": 0, "planted_pairs": 0,
-           "iterations": 0, "speed_projection_rad": 0.0, "enforced_contacts": 0}
+           "iterations": 0, "speed_projection_rad": 0.0, "boosted_contacts": 0}
     if result is not None:
         quality = result.quality.as_dict()
         row.update({name: quality[name] for name in schema.RETARGET_METRICS.names if name in quality})
         row.update(iterations=result.iterations, speed_projection_rad=result.speed_projection_rad,
-                   enforced_contacts=result.enforced_contacts)
+                   boosted_contacts=result.boosted_contacts)
     return row
 
 
