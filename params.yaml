@@ -82,7 +82,7 @@ catalog:
       path: data/synthetic/human_motion
       format: parquet
       schema: human_motion
-      schema_version: 1
+      schema_version: 2
       license: inherits the source's
     skeleton_checks:
       description: What the skeleton checks found and calibrated for every clip of
@@ -104,7 +104,7 @@ catalog:
       path: data/synthetic/curated
       format: parquet
       schema: curated_chunk
-      schema_version: 3
+      schema_version: 4
       license: inherits the source's
     chunk_report:
       description: Every chunk, kept or rejected, with measured values and pass/fail

@@ -18,13 +18,18 @@ paper's 22 vertices per region):
 * toe: from ``toe_back`` behind to ``toe_forward`` ahead of the toe joint, ``toe_width`` wide.
 
 ``theta0`` is estimated per clip and foot as the median foot pitch over stationary frames (feet
-are flat while planted); with too few such frames the documented default is used. All lengths
-are metres, the frame is Z-up.
+are flat while planted); with too few such frames the documented default is used. Curation may
+then move each region down by a per-clip offset (:mod:`pipeline.curation.sole_calibration`).
+A clip's :class:`Sole` (the model, ``theta0`` per foot, the offsets) makes its foot points a
+pure function of its joints: the tables store the sole, not the 264 numbers per frame, and the
+points are derived on read (:mod:`pipeline.io.tables`). All lengths are metres, the frame is
+Z-up.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -138,23 +143,33 @@ def _foot_joints(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return (j[:, [_LEFT[0], _RIGHT[0]]], j[:, [_LEFT[1], _RIGHT[1]]], j[:, [_LEFT[2], _RIGHT[2]]])
 
 
-def foot_points_from_joints(joints: np.ndarray, fps: float, model: SoleModel) -> np.ndarray:
-    """Canonical foot point sets (T, 4, 22, 3) [LH, LT, RH, RT] from SMPL joints (T, 22, 3)."""
-    knee, ankle, toe = _foot_joints(joints)
-    pitch = estimate_flat_pitch(ankle, toe, fps, model)
-    points = sole_points(ankle, toe, knee, pitch, model)  # (T, 2 feet, 2 regions, 22, 3)
-    return points.reshape(joints.shape[0], 4, POINTS_PER_REGION, 3).astype(np.float32)
+@dataclass(frozen=True)
+class Sole:
+    """The sole of one clip: the ``model``, the flat pitch ``theta0`` (rad) of each foot
+    (``flat_pitch`` (2,): left, right) and how far each region's points are moved down
+    (``offsets`` (4,) m, LH, LT, RH, RT; NaN moves nothing: a region curation could not
+    calibrate)."""
+
+    model: SoleModel
+    flat_pitch: np.ndarray
+    offsets: np.ndarray = field(default_factory=lambda: np.zeros(4))
+
+    def calibrated(self, offsets: np.ndarray) -> Sole:
+        """The sole with its regions moved down by ``offsets`` (4,) m instead."""
+        return dataclasses.replace(self, offsets=np.asarray(offsets, np.float64))
+
+    def points(self, joints: np.ndarray) -> np.ndarray:
+        """Foot point sets (T, 4, 22, 3) float32 [LH, LT, RH, RT] of SMPL joints (T, 22, 3)
+        (Z-up, metres), frame by frame."""
+        knee, ankle, toe = _foot_joints(joints)
+        points = sole_points(ankle, toe, knee, self.flat_pitch, self.model)  # (T, 2 feet, 2 regions, 22, 3)
+        points = points.reshape(joints.shape[0], 4, POINTS_PER_REGION, 3)
+        points[..., 2] -= np.nan_to_num(self.offsets)[:, None]
+        return points.astype(np.float32)
 
 
-def carry_with_feet(points: np.ndarray, joints_before: np.ndarray, joints_after: np.ndarray) -> np.ndarray:
-    """Foot points (T, 4, K, 3) moved rigidly with their feet when the joints change from
-    ``joints_before`` to ``joints_after`` (both (T, 22, 3)): each foot's points keep their
-    coordinates in the foot frame (ankle origin, :func:`foot_frames` axes)."""
-    knee0, ankle0, toe0 = _foot_joints(joints_before)
-    knee1, ankle1, toe1 = _foot_joints(joints_after)
-    frames0, frames1 = foot_frames(ankle0, toe0, knee0), foot_frames(ankle1, toe1, knee1)
-    feet = points.reshape(points.shape[0], 2, -1, 3).astype(np.float64)  # regions of a foot together
-    # row vectors: local = (p - a0) F0, moved = local F1^T + a1, i.e. p -> a1 + F1 F0^T (p - a0)
-    relative = frames0 @ np.swapaxes(frames1, -1, -2)
-    moved = (feet - ankle0[:, :, None]) @ relative + ankle1[:, :, None]
-    return moved.reshape(points.shape).astype(points.dtype)
+def fit_sole(joints: np.ndarray, fps: float, model: SoleModel) -> Sole:
+    """The sole of a clip of SMPL joints (T, 22, 3) at ``fps``: ``model`` with each foot's flat
+    pitch estimated from the clip (:func:`estimate_flat_pitch`), no offsets."""
+    _, ankle, toe = _foot_joints(joints)
+    return Sole(model, estimate_flat_pitch(ankle, toe, fps, model))

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.errors import InputError
+from pipeline.foot_geometry import Sole
 from pipeline.frames import UpAxis
 from pipeline.skeleton import NUM_JOINTS, NUM_REGIONS, POINTS_PER_REGION
 
@@ -78,6 +79,10 @@ class HumanMotion:
     * ``foot_points`` (T, 4, 22, 3) float32: point sets of the four foot regions
       (:data:`pipeline.skeleton.FOOT_REGIONS`): mesh vertices for body-model sources, points of a
       sole model for positional sources.
+    * ``sole``: a positional source's sole (:class:`pipeline.foot_geometry.Sole`), ``None`` for
+      mesh vertices. With a sole, ``foot_points`` is ``sole.points(joints)`` always:
+      :meth:`replace` derives them anew when the joints or the sole change, and the tables store
+      the sole instead of the points.
     * ``global_rot`` (T, 22, 4) float32 wxyz or ``None``: each joint's world rotation relative to
       the canonical rest pose (T-pose facing +X), where the source has rotations.
     * ``params``: the SMPL-family parameters the joints were posed from, if any, and
@@ -97,6 +102,7 @@ class HumanMotion:
     params: SmplParams | None = None
     body_model: str | None = None
     truth: SyntheticTruth | None = None
+    sole: Sole | None = None
     checks: tuple = ()
 
     @property
@@ -108,7 +114,14 @@ class HumanMotion:
         return self.num_frames / self.fps
 
     def replace(self, **changes: object) -> HumanMotion:
-        return dataclasses.replace(self, **changes)
+        """A copy with ``changes``; a sole-model clip's foot points follow its joints and sole
+        (they cannot be given)."""
+        out = dataclasses.replace(self, **changes)
+        if out.sole is None or not {"joints", "sole"} & changes.keys():
+            return out
+        if "foot_points" in changes:
+            raise ValueError(f"{self.source_file}: clip {self.clip_id}'s foot points come from its sole model")
+        return dataclasses.replace(out, foot_points=out.sole.points(out.joints))
 
     def slice(self, start: int, stop: int) -> HumanMotion:
         """Frames ``[start, stop)`` of every per-frame array."""

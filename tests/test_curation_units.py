@@ -238,7 +238,7 @@ def test_sole_calibration_moves_each_region_to_where_it_stands():
     """Each region moves by the median of its lowest point over its slow frames near the ground:
     not by its centroid (the patches are tilted), not by frames that are fast in the source
     points (``slow`` comes from them), within +-max_shift, and not at all (NaN) with too few stances."""
-    from pipeline.curation.sole_calibration import SoleCalibrationConfig, calibrated_soles, stance_offsets
+    from pipeline.curation.sole_calibration import SoleCalibrationConfig, stance_offsets
 
     cfg = SoleCalibrationConfig()
 
@@ -250,7 +250,8 @@ def test_sole_calibration_moves_each_region_to_where_it_stands():
     feet[:20, 2, :, 2] += 0.03  # a minority of higher stances: the median, not the mean, ignores them
     offsets = stance_offsets(feet, slow(feet), cfg)
     assert offsets == pytest.approx(heights, abs=1e-9)
-    assert np.abs(calibrated_soles(feet, offsets)[20:, ..., 2].min(axis=-1)).max() < 1e-9
+    # the heights are measured above the ground it is given
+    assert stance_offsets(feet + np.array([0.0, 0.0, 0.3]), slow(feet), cfg, ground=0.3) == pytest.approx(heights, abs=1e-6)
     # speeds come from the source points: here those slide in the first 60 frames, whose
     # (filtered) points stand 2 cm higher than the last 30
     source = _standing_feet()
@@ -263,10 +264,10 @@ def test_sole_calibration_moves_each_region_to_where_it_stands():
     assert np.isnan(stance_offsets(_standing_feet(region_heights=(0.10,) * 4), slow(_standing_feet()), cfg)).all()
     assert stance_offsets(_standing_feet(region_heights=(0.035, -0.035, 0.035, -0.035)), slow(_standing_feet()),
                           cfg) == pytest.approx([cfg.max_shift, -cfg.max_shift] * 2)
-    # too few stance frames: NaN, and calibrating with it moves nothing
+    # too few stance frames: NaN (a calibrated sole moves such a region by nothing:
+    # tests/test_foot_geometry.py)
     few = _standing_feet(frames=cfg.min_frames - 1, region_heights=(0.02,) * 4)
-    offsets = stance_offsets(few, slow(few), cfg)
-    assert np.isnan(offsets).all() and np.array_equal(calibrated_soles(few, offsets), few)
+    assert np.isnan(stance_offsets(few, slow(few), cfg)).all()
 
 
 def test_sole_calibration_finds_the_climbing_clips_raised_right_foot(motions_dir, skeleton_maps):
@@ -300,7 +301,11 @@ def test_sole_calibration_finds_the_climbing_clips_raised_right_foot(motions_dir
                 assert clip.sole_offsets is None
             else:
                 offsets.append(clip.sole_offsets)
-    assert curate_clip(motion.replace(body_model="anny"), calibrated).sole_offsets is None  # mesh points stay
+    # points without a sole (mesh vertices; here left unfiltered, which needs no body model) stay
+    unfiltered = dataclasses.replace(calibrated, filter=dataclasses.replace(calibrated.filter, min_frames=10**9))
+    mesh = curate_clip(motion.replace(sole=None, body_model="anny"), unfiltered)
+    assert mesh.sole_offsets is None and mesh.chunks[0].motion.sole is None
+    assert np.array_equal(mesh.chunks[0].motion.foot_points[..., :2], motion.foot_points[:mesh.chunks[0].motion.num_frames, ..., :2])
     offsets = np.array(offsets)  # (clips, 4) LH, LT, RH, RT
     right_above_left = offsets[:, 2:] - offsets[:, :2]  # heel and toe
     assert np.all(right_above_left >= -0.002) and np.all(right_above_left.mean(axis=1) >= 0.005), offsets.round(3)

@@ -1,6 +1,6 @@
 import numpy as np
 
-from pipeline.foot_geometry import SoleModel, carry_with_feet, foot_pitch, foot_points_from_joints
+from pipeline.foot_geometry import SoleModel, fit_sole, foot_pitch
 from pipeline.rotations import axis_rotation
 from pipeline.skeleton import JOINT_INDEX as J
 
@@ -20,7 +20,7 @@ def standing_joints(frames: int = 40, pitch_deg: float = 20.0) -> np.ndarray:
 
 def test_flat_feet_give_a_flat_sole_at_the_ground():
     joints = standing_joints(pitch_deg=20.0)
-    feet = foot_points_from_joints(joints, 30.0, SoleModel(ankle_height=0.08))
+    feet = fit_sole(joints, 30.0, SoleModel(ankle_height=0.08)).points(joints)
     assert np.allclose(feet[..., 2], 0.0, atol=1e-6)  # the sole lies ankle_height below
     heel, toe = feet[:, 0], feet[:, 1]
     assert heel[..., 0].mean() < 0.0 < 0.13 < toe[..., 0].max()  # heel behind, toe ahead
@@ -30,16 +30,30 @@ def test_flat_feet_give_a_flat_sole_at_the_ground():
 def test_flat_pitch_is_estimated_from_still_frames():
     joints = standing_joints(pitch_deg=12.0)
     assert np.allclose(foot_pitch(joints[:, J["left_ankle"]], joints[:, J["left_foot"]]), np.deg2rad(12))
-    feet = foot_points_from_joints(joints, 30.0, SoleModel(default_flat_pitch_deg=40.0))
+    sole = fit_sole(joints, 30.0, SoleModel(default_flat_pitch_deg=40.0))
+    assert np.allclose(sole.flat_pitch, np.deg2rad(12))
+    feet = sole.points(joints)
     assert np.allclose(feet[..., 2], 0.0, atol=1e-6)
 
 
 def test_foot_points_move_rigidly_with_the_feet():
+    """A clip's sole is fitted once; on moved joints it gives the points moved with the feet."""
     joints = standing_joints()
-    feet = foot_points_from_joints(joints, 30.0, SoleModel())
+    sole = fit_sole(joints, 30.0, SoleModel())
+    feet = sole.points(joints)
     moved = joints.copy()
     turn = axis_rotation("z", np.array(0.7))
     moved[:] = joints @ turn.T + np.array([0.3, -0.2, 0.05])  # the whole body turns and moves
-    carried = carry_with_feet(feet, joints, moved)
-    assert np.allclose(carried, feet @ turn.T + np.array([0.3, -0.2, 0.05]), atol=1e-6)
-    assert np.allclose(carry_with_feet(feet, joints, joints), feet, atol=1e-6)
+    assert np.allclose(sole.points(moved), feet @ turn.T + np.array([0.3, -0.2, 0.05]), atol=1e-6)
+    assert np.array_equal(sole.points(moved[5:9]), sole.points(moved)[5:9])  # frame by frame
+
+
+def test_calibrated_sole_moves_each_region_down_by_its_offset():
+    joints = standing_joints()
+    sole = fit_sole(joints, 30.0, SoleModel())
+    feet = sole.points(joints)
+    offsets = np.array([0.01, -0.004, np.nan, 0.02])
+    moved = sole.calibrated(offsets).points(joints)
+    assert np.allclose(feet[..., 2] - moved[..., 2], np.array([0.01, -0.004, 0.0, 0.02])[:, None], atol=1e-7)
+    assert np.array_equal(moved[..., :2], feet[..., :2])  # only heights change
+    assert np.array_equal(sole.offsets, np.zeros(4))  # the fitted sole is not changed

@@ -2,6 +2,7 @@ import stat
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 import pytest
 
 from pipeline.curation.curate import CurationConfig, curate_clip
@@ -33,18 +34,46 @@ def test_human_motion_round_trip(tmp_path, motions):
     t = m0.num_frames
     with_params = m0.replace(params=SmplParams(
         np.random.default_rng(0).normal(size=(t, 3)), np.zeros((t, 3)), np.zeros((t, 21, 3)),
-        np.arange(10.0), "female", "y"), body_model="anny",
+        np.arange(10.0), "female", "y"), body_model="anny", sole=None,  # mesh points: stored as they are
         global_rot=np.tile(np.array([1, 0, 0, 0], np.float32), (t, 22, 1)))
     clips = [with_params] + motions[1:]
     path = tmp_path / "part-00000.parquet"
-    write_table(motions_to_table(clips), path, schema.HUMAN_MOTION)
+    table = motions_to_table(clips)
+    # the sole-model clips store their sole, not their 264 foot-point values per frame
+    assert table.column("foot_points").is_null().to_pylist() == [False] + [True] * (len(clips) - 1)
+    assert table.column("sole").is_null().to_pylist() == [True] + [False] * (len(clips) - 1)
+    write_table(table, path, schema.HUMAN_MOTION)
     back = table_to_motions(read_table(path, schema.HUMAN_MOTION))
     for a, b in zip(clips, back):
         assert a.clip_id == b.clip_id and np.array_equal(a.joints, b.joints)
-        assert np.array_equal(a.foot_points, b.foot_points)
+        assert np.array_equal(a.foot_points, b.foot_points)  # derived on read, bit for bit
+        assert (a.sole is None) == (b.sole is None)
+        if a.sole is not None:
+            assert a.sole.model == b.sole.model and np.array_equal(a.sole.flat_pitch, b.sole.flat_pitch)
         assert np.array_equal(a.truth.contacts, b.truth.contacts) and a.truth.artifacts == b.truth.artifacts
     assert np.allclose(back[0].params.transl, with_params.params.transl, atol=1e-6)
     assert back[0].params.gender == "female" and back[1].params is None and back[1].global_rot is None
+
+
+def test_curated_chunks_derive_their_calibrated_foot_points_on_read(tmp_path, motions):
+    """A chunk's foot points come back from its joints and its clip's calibrated sole exactly as
+    curation held them (the offsets, NaN for a region not calibrated, included), and a row
+    with neither points nor a sole is refused by name."""
+    pairs = [(c, cur.ground_offset) for m in motions for cur in [curate_clip(m, CurationConfig())]
+             for c in cur.chunks]
+    assert any(np.any(c.motion.sole.offsets != 0.0) for c, _ in pairs)
+    path = tmp_path / "part-00000.parquet"
+    write_table(chunks_to_table(pairs), path, schema.CURATED_CHUNK)
+    table = read_table(path, schema.CURATED_CHUNK)
+    back = table_to_motions(table, "chunk_id")
+    for (chunk, _), motion in zip(pairs, back):
+        assert motion.clip_id == chunk.chunk_id
+        assert np.array_equal(motion.foot_points, chunk.motion.foot_points)
+        assert np.array_equal(motion.sole.offsets, chunk.motion.sole.offsets, equal_nan=True)
+    broken = table.set_column(table.schema.get_field_index("sole"), schema.SOLE,
+                              pa.nulls(table.num_rows, schema.SOLE.type))
+    with pytest.raises(ValueError, match="neither foot points nor a sole"):
+        table_to_motions(broken, "chunk_id")
 
 
 def test_writes_are_deterministic_and_atomic(tmp_path, motions):

@@ -191,8 +191,9 @@ def test_the_dialect_control_wobbles_a_real_clip_smoothly_and_carries_the_feet(m
     joint moves, each by its own offset of at most the amplitude on each axis, smoothly (no
     frame-to-frame step beyond what a 1 Hz sine of that amplitude allows) and not as a constant
     shift (every joint and axis changes sign over the clip, which a 0.3 Hz sine does within
-    3.3 s); each foot moves rigidly, its toe base and both its regions' points exactly as its
-    ankle; the same seed gives the same clip and another seed another; a clip posed from
+    3.3 s); each foot moves rigidly, its toe base exactly as its ankle, and both its regions'
+    points, which the clip's sole derives from the joints, too, except on the few frames whose
+    foot axis is near vertical (the knee, which moves on its own, orients the foot there); the same seed gives the same clip and another seed another; a clip posed from
     body-model parameters is refused (curation would pose it anew)."""
     from pipeline.bench.dialect import wobbled
     from pipeline.motion import SmplParams
@@ -210,13 +211,17 @@ def test_the_dialect_control_wobbles_a_real_clip_smoothly_and_carries_the_feet(m
     assert step <= 2 * np.pi * 1.0 * amplitude / original.fps * 1.01, step
     hips = offset[:, [JOINT_INDEX["left_hip"], JOINT_INDEX["right_hip"]]]
     assert np.abs(hips[:, 0] - hips[:, 1]).max() > 0.5 * amplitude  # joints move apart, not together
+    assert np.array_equal(moved.foot_points, original.sole.points(moved.joints))
     feet = moved.foot_points.astype(np.float64) - original.foot_points  # (T, 4, 22, 3)
     for side, regions in (("left", (0, 1)), ("right", (2, 3))):  # heel, toe of each foot
         ankle = offset[:, JOINT_INDEX[f"{side}_ankle"]]
         np.testing.assert_allclose(offset[:, JOINT_INDEX[f"{side}_foot"]], ankle, atol=1e-6)
+        axis = original.joints[:, JOINT_INDEX[f"{side}_foot"]] - original.joints[:, JOINT_INDEX[f"{side}_ankle"]]
+        level = np.linalg.norm(axis[:, :2], axis=-1) > 0.22 * np.linalg.norm(axis, axis=-1)  # 0.2: foot_frames
+        assert level.mean() > 0.9
         for region in regions:
-            np.testing.assert_allclose(feet[:, region], np.broadcast_to(ankle[:, None], feet[:, region].shape),
-                                       atol=1e-6)
+            np.testing.assert_allclose(feet[level, region],
+                                       np.broadcast_to(ankle[level, None], feet[level, region].shape), atol=1e-6)
     np.testing.assert_array_equal(wobbled(original, amplitude, seed=0).joints, moved.joints)
     assert not np.allclose(wobbled(original, amplitude, seed=1).joints, moved.joints)
     assert moved.num_frames == original.num_frames and moved.clip_id == original.clip_id

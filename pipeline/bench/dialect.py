@@ -35,7 +35,7 @@ from omegaconf import OmegaConf
 
 from pipeline.bench import machine
 from pipeline.motion import HumanMotion
-from pipeline.skeleton import FOOT_REGIONS, JOINT_INDEX, NUM_JOINTS, SMPL_JOINTS
+from pipeline.skeleton import JOINT_INDEX, NUM_JOINTS, SMPL_JOINTS
 
 #: The figures compared (percentages).
 FIGURES = ("motion_fidelity", "joint_feasibility", "non_floating", "non_penetration", "non_skating",
@@ -95,8 +95,8 @@ def wobbled(motion: HumanMotion, amplitude_m: float, seed: int) -> HumanMotion:
     """``motion`` (canonical, Z-up, metres; a positional source's) with every joint moved by a
     smooth offset of at most ``amplitude_m`` per axis: ``amplitude_m sin(2 pi f t + phase)``
     with a frequency ``f`` of 0.3-1 Hz and a phase drawn per joint and axis from ``seed``. Each
-    foot moves as one rigid body: its toe base and both its sole regions' points take its
-    ankle's offset, so the sole stays where the foot's joints put it. Rotations (``global_rot``)
+    foot moves as one rigid body: its toe base takes its ankle's offset, and its sole regions'
+    points, which the clip's sole gives from the joints, follow. Rotations (``global_rot``)
     are kept. A clip posed from body-model parameters is refused: curation poses it anew from
     them, which would undo the wobble."""
     if motion.params is not None:
@@ -107,11 +107,9 @@ def wobbled(motion: HumanMotion, amplitude_m: float, seed: int) -> HumanMotion:
     phase = rng.uniform(0.0, 2.0 * np.pi, (NUM_JOINTS, 3))
     t = np.arange(motion.num_frames)[:, None, None] / motion.fps
     offset = (amplitude_m * np.sin(2.0 * np.pi * frequency * t + phase)).astype(np.float32)  # (T, 22, 3)
-    ankle_of_region = [JOINT_INDEX[f"{r.split('_')[0]}_ankle"] for r in FOOT_REGIONS]
     for side in ("left", "right"):
         offset[:, JOINT_INDEX[f"{side}_foot"]] = offset[:, JOINT_INDEX[f"{side}_ankle"]]
-    return motion.replace(joints=motion.joints + offset,
-                          foot_points=motion.foot_points + offset[:, ankle_of_region, None, :])
+    return motion.replace(joints=motion.joints + offset)
 
 
 def displacement_mm(moved: list[HumanMotion], original: list[HumanMotion]) -> dict[str, float]:

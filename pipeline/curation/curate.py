@@ -17,7 +17,8 @@ from pipeline.curation.criteria import Thresholds, chunk_measures, frame_measure
 from pipeline.curation.filtering import FilterConfig, PoseFn, filter_motion
 from pipeline.curation.ground import LEVELS, estimate_ground
 from pipeline.curation.planted import PlantedConfig, planted_labels
-from pipeline.curation.sole_calibration import SoleCalibrationConfig, calibrated_soles, stance_offsets
+from pipeline.curation.sole_calibration import SoleCalibrationConfig, stance_offsets
+from pipeline.foot_geometry import Sole
 from pipeline.motion import HumanMotion
 
 
@@ -86,9 +87,10 @@ class CuratedClip:
     planted: np.ndarray  # (T, 4) bool
 
 
-def shift_to_ground(motion: HumanMotion, ground: float) -> HumanMotion:
+def shift_to_ground(motion: HumanMotion, ground: float, sole: Sole | None = None) -> HumanMotion:
     """The clip translated by ``-ground`` vertically (joints, foot points and SMPL ``transl``
-    along the source frame's up axis, which maps onto z)."""
+    along the source frame's up axis, which maps onto z); a sole-model clip takes ``sole`` (its
+    calibrated sole) too, and its foot points are the new sole on the moved joints."""
     params = motion.params
     if params is not None:
         transl = params.transl.copy()
@@ -96,6 +98,8 @@ def shift_to_ground(motion: HumanMotion, ground: float) -> HumanMotion:
         params = dataclasses.replace(params, transl=transl)
     joints = motion.joints.copy()
     joints[..., 2] -= ground
+    if motion.sole is not None:
+        return motion.replace(joints=joints, params=params, sole=sole or motion.sole)
     feet = motion.foot_points.copy()
     feet[..., 2] -= ground
     return motion.replace(joints=joints, foot_points=feet, params=params)
@@ -106,13 +110,14 @@ def curate_clip(motion: HumanMotion, cfg: CurationConfig, pose_fn: PoseFn | None
     chunks and test each chunk."""
     filtered = filter_motion(motion, cfg.filter, pose_fn)
     ground = estimate_ground(filtered.foot_points, cfg.ground_band, level=cfg.ground_level)
-    aligned = shift_to_ground(filtered, ground)
     # speeds before the low-pass, which would smear a landing foot's speed into its first stance frames
     slow = slow_regions(motion.foot_points, motion.fps, cfg.contact)
     offsets = None
-    if motion.body_model is None and cfg.sole_calibration.enabled:
-        offsets = stance_offsets(aligned.foot_points, slow, cfg.sole_calibration)
-        aligned = aligned.replace(foot_points=calibrated_soles(aligned.foot_points, offsets))
+    sole = filtered.sole
+    if sole is not None and cfg.sole_calibration.enabled:
+        offsets = stance_offsets(filtered.foot_points, slow, cfg.sole_calibration, ground)
+        sole = sole.calibrated(offsets)
+    aligned = shift_to_ground(filtered, ground, sole)
     scores = contact_scores(aligned.foot_points, cfg.contact.band)
     touch = touching(aligned.foot_points, cfg.contact)
     labels = contact_labels(touch, slow)

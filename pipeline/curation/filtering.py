@@ -7,9 +7,9 @@
   (:func:`pipeline.signal.lowpass_quaternions`), never as raw axis-angle components; the body
   is then re-posed from the filtered parameters.
 * Positional clips: the pelvis trajectory is the root translation; the other joints are filtered
-  relative to the pelvis, ``LP_root(pelvis) + LP_pose(j - pelvis)``, and the foot points move
-  rigidly with their filtered feet (:func:`pipeline.foot_geometry.carry_with_feet`), so the sole
-  keeps its shape.
+  relative to the pelvis, ``LP_root(pelvis) + LP_pose(j - pelvis)``, and the foot points are
+  the clip's sole on the filtered joints (:class:`pipeline.foot_geometry.Sole`), so the sole
+  keeps its shape and stays where the feet are.
 * Clips of ``min_frames`` frames or fewer are returned unfiltered (too short to pad).
 """
 
@@ -21,7 +21,6 @@ from typing import Callable
 import numpy as np
 
 from pipeline.body_models.base import PosedBody
-from pipeline.foot_geometry import carry_with_feet
 from pipeline.motion import HumanMotion, SmplParams
 from pipeline.rotations import quat_to_rotvec, rotvec_to_quat
 from pipeline.signal import lowpass, lowpass_quaternions
@@ -76,6 +75,7 @@ def filter_motion(motion: HumanMotion, cfg: FilterConfig, pose_fn: PoseFn | None
     if global_rot is not None:
         global_rot = lowpass_quaternions(global_rot, cfg.pose_cutoff_hz, motion.fps, cfg.order)
         global_rot = global_rot.astype(np.float32)
+    if motion.sole is None:
+        raise ValueError(f"{motion.source_file}: a positional clip needs its sole model to be filtered")
     joints = filter_points(motion.joints, pelvis, motion.fps, cfg).astype(np.float32)
-    return motion.replace(joints=joints, global_rot=global_rot,
-                          foot_points=carry_with_feet(motion.foot_points, motion.joints, joints))
+    return motion.replace(joints=joints, global_rot=global_rot)  # the sole follows the joints

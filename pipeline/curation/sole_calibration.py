@@ -37,23 +37,17 @@ class SoleCalibrationConfig:
     min_frames: int = 15
 
 
-def stance_offsets(foot_points: np.ndarray, slow: np.ndarray, cfg: SoleCalibrationConfig) -> np.ndarray:
-    """Stance height (R,) in metres of each region of foot points (T, R, K, 3) with the ground at
-    z = 0, over the frames where ``slow`` (T, R) (:func:`pipeline.curation.contacts.slow_regions`
+def stance_offsets(foot_points: np.ndarray, slow: np.ndarray, cfg: SoleCalibrationConfig,
+                   ground: float = 0.0) -> np.ndarray:
+    """Stance height (R,) in metres above ``ground`` of each region of foot points (T, R, K, 3)
+    (Z-up) over the frames where ``slow`` (T, R) (:func:`pipeline.curation.contacts.slow_regions`
     of the points before filtering): see the module docstring. NaN for regions with too few
-    stance frames near the ground."""
-    lowest = foot_points[..., 2].min(axis=-1).astype(np.float64)  # (T, R)
+    stance frames near the ground. The clip's :class:`~pipeline.foot_geometry.Sole` moves its
+    regions down by these (:meth:`~pipeline.foot_geometry.Sole.calibrated`)."""
+    lowest = foot_points[..., 2].min(axis=-1).astype(np.float64) - ground  # (T, R)
     stance = slow & (np.abs(lowest) <= cfg.window)
     out = np.full(foot_points.shape[1], np.nan)
     for r in range(out.size):
         if stance[:, r].sum() >= cfg.min_frames:
             out[r] = np.clip(np.median(lowest[stance[:, r], r]), -cfg.max_shift, cfg.max_shift)
     return out
-
-
-def calibrated_soles(foot_points: np.ndarray, offsets: np.ndarray) -> np.ndarray:
-    """Foot points (T, R, K, 3) with region ``r`` moved down by ``offsets[r]`` metres (a NaN
-    offset moves nothing)."""
-    moved = foot_points.copy()
-    moved[..., 2] -= np.nan_to_num(offsets)[None, :, None].astype(foot_points.dtype)
-    return moved

@@ -4,6 +4,8 @@ Each schema carries ``phuma.schema`` and ``phuma.schema_version`` in its metadat
 is checked against its schema when written and when read (:func:`check_schema`). Per-frame
 arrays are stored one row per clip or chunk as ``list<fixed_size_list<float32, n>>`` (frames x
 values of one frame, C order), so ``np.stack(df.joints[i]).reshape(-1, 22, 3)`` recovers them.
+A positional source's foot points are not stored: its ``sole`` column gives them from the joints
+(``pipeline.io.tables.table_to_motions`` derives them; ``foot_points`` is null in such rows).
 The ``source`` (and later ``robot``) columns are hive partitions (``source=<name>/``), not
 stored in the files.
 
@@ -13,13 +15,16 @@ the order left heel, left toe, right heel, right toe.
 
 from __future__ import annotations
 
+import dataclasses
+
 import pyarrow as pa
 
 from pipeline.curation.criteria import CRITERIA
+from pipeline.foot_geometry import SoleModel
 from pipeline.skeleton import NUM_JOINTS, NUM_REGIONS, POINTS_PER_REGION
 
-HUMAN_MOTION_VERSION = 1
-CURATED_CHUNK_VERSION = 3
+HUMAN_MOTION_VERSION = 2
+CURATED_CHUNK_VERSION = 4
 CHUNK_REPORT_VERSION = 2
 REJECTS_VERSION = 1
 ROBOT_MOTION_VERSION = 1
@@ -38,6 +43,17 @@ def frames_of(width: int, value: pa.DataType = pa.float32()) -> pa.DataType:
 
 _ARTIFACT = pa.struct([("kind", pa.string()), ("start", pa.int32()), ("stop", pa.int32())])
 
+#: A positional source's sole (pipeline.foot_geometry.Sole): the sole model's fields (m, deg,
+#: m/s, frames), each foot's flat pitch (rad; left, right) and each region's calibration offset
+#: (m down; LH, LT, RH, RT; NaN: not calibrated). Its foot points are ``Sole.points(joints)``,
+#: derived on read (pipeline.io.tables.table_to_motions); null for body-model sources.
+SOLE = pa.field("sole", pa.struct(
+    [pa.field(f.name, pa.int32() if f.type == "int" else pa.float64(), nullable=False)
+     for f in dataclasses.fields(SoleModel)]
+    # plain lists (2 and 4 values): Parquet does not read fixed-size lists back under a null struct
+    + [pa.field("flat_pitch_rad", pa.list_(pa.float64()), nullable=False),
+       pa.field("offsets_m", pa.list_(pa.float64()), nullable=False)]))
+
 #: Columns of one canonical human motion (shared by clips and chunks).
 MOTION_FIELDS: list[pa.Field] = [
     pa.field("source_file", pa.string(), nullable=False),
@@ -45,7 +61,9 @@ MOTION_FIELDS: list[pa.Field] = [
     pa.field("source_fps", pa.float64(), nullable=False),
     pa.field("num_frames", pa.int32(), nullable=False),
     pa.field("joints", frames_of(NUM_JOINTS * 3), nullable=False),
-    pa.field("foot_points", frames_of(NUM_REGIONS * POINTS_PER_REGION * 3), nullable=False),
+    # mesh vertices (body-model sources); null where the clip's sole gives them
+    pa.field("foot_points", frames_of(NUM_REGIONS * POINTS_PER_REGION * 3)),
+    SOLE,
     pa.field("global_rot", frames_of(NUM_JOINTS * 4)),
     pa.field("body_model", pa.string()),
     pa.field("smpl_transl", frames_of(3)),

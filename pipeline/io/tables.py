@@ -1,7 +1,12 @@
-"""Conversions between the canonical objects and their Arrow tables (the stage boundaries)."""
+"""Conversions between the canonical objects and their Arrow tables (the stage boundaries).
+
+A sole-model clip's foot points are stored as its sole and derived on read (bit for bit what
+the stage that wrote the table held: float32 joints are stored exactly, the sole in float64).
+"""
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -9,6 +14,7 @@ import pyarrow as pa
 
 from pipeline.curation.criteria import CRITERIA
 from pipeline.curation.curate import Chunk
+from pipeline.foot_geometry import Sole, SoleModel
 from pipeline.io import schema as S
 from pipeline.motion import ArtifactSpan, HumanMotion, SmplParams, SyntheticTruth
 from pipeline.skeleton import NUM_JOINTS, NUM_REGIONS, POINTS_PER_REGION
@@ -46,6 +52,25 @@ def _artifacts_column(truths: Sequence[SyntheticTruth | None]) -> pa.Array:
          for t in truths], type=pa.list_(S._ARTIFACT))
 
 
+def _sole_column(soles: Sequence[Sole | None]) -> pa.Array:
+    """The :data:`pipeline.io.schema.SOLE` column, null for mesh points."""
+    def row(sole: Sole) -> dict:
+        return {**dataclasses.asdict(sole.model), "flat_pitch_rad": sole.flat_pitch.tolist(),
+                "offsets_m": sole.offsets.tolist()}
+
+    return pa.array([None if s is None else row(s) for s in soles], S.SOLE.type)
+
+
+def _sole(row: dict | None) -> Sole | None:
+    if row is None:
+        return None
+    model = SoleModel(**{k: v for k, v in row.items() if k not in ("flat_pitch_rad", "offsets_m")})
+    pitch, offsets = np.array(row["flat_pitch_rad"], np.float64), np.array(row["offsets_m"], np.float64)
+    if pitch.shape != (2,) or offsets.shape != (NUM_REGIONS,):
+        raise ValueError(f"a sole has {pitch.size} flat pitches and {offsets.size} offsets, expected 2 and 4")
+    return Sole(model, pitch, offsets)
+
+
 def motion_columns(motions: Sequence[HumanMotion]) -> dict[str, pa.Array]:
     """Columns of :data:`pipeline.io.schema.MOTION_FIELDS` for a list of motions."""
     params = [m.params for m in motions]
@@ -60,8 +85,9 @@ def motion_columns(motions: Sequence[HumanMotion]) -> dict[str, pa.Array]:
         "source_fps": pa.array([m.source_fps for m in motions], pa.float64()),
         "num_frames": pa.array([m.num_frames for m in motions], pa.int32()),
         "joints": frames_column([m.joints for m in motions], NUM_JOINTS * 3),
-        "foot_points": frames_column([m.foot_points for m in motions],
+        "foot_points": frames_column([None if m.sole is not None else m.foot_points for m in motions],
                                      NUM_REGIONS * POINTS_PER_REGION * 3),
+        "sole": _sole_column([m.sole for m in motions]),
         "global_rot": frames_column([m.global_rot for m in motions], NUM_JOINTS * 4),
         "body_model": pa.array([m.body_model for m in motions], pa.string()),
         "smpl_transl": frames_column(param("transl"), 3),
@@ -103,7 +129,7 @@ def table_to_motions(table: pa.Table, id_column: str = "clip_id") -> list[HumanM
     plain = {k: col[k].to_pylist() for k in (id_column, "source_file", "fps", "source_fps",
                                              "body_model", "smpl_betas", "smpl_gender",
                                              "smpl_up_axis", "motion_kind", "gt_ground_z",
-                                             "gt_artifacts")}
+                                             "gt_artifacts", "sole")}
     out = []
     for i in range(table.num_rows):
         t = joints[i].shape[0]
@@ -119,10 +145,18 @@ def table_to_motions(table: pa.Table, id_column: str = "clip_id") -> list[HumanM
             truth = SyntheticTruth(
                 plain["motion_kind"][i], plain["gt_ground_z"][i], contacts[i],
                 tuple(ArtifactSpan(a["kind"], a["start"], a["stop"]) for a in plain["gt_artifacts"][i] or []))
+        clip_joints = joints[i].reshape(t, NUM_JOINTS, 3)
+        sole = _sole(plain["sole"][i])
+        if sole is not None:
+            clip_feet = sole.points(clip_joints)
+        elif feet[i] is not None:
+            clip_feet = feet[i].reshape(t, NUM_REGIONS, POINTS_PER_REGION, 3)
+        else:
+            raise ValueError(f"{plain['source_file'][i]}: row {plain[id_column][i]!r} has neither foot points "
+                             "nor a sole")
         out.append(HumanMotion(
             clip_id=plain[id_column][i], source_file=plain["source_file"][i], fps=plain["fps"][i],
-            source_fps=plain["source_fps"][i], joints=joints[i].reshape(t, NUM_JOINTS, 3),
-            foot_points=feet[i].reshape(t, NUM_REGIONS, POINTS_PER_REGION, 3),
+            source_fps=plain["source_fps"][i], joints=clip_joints, foot_points=clip_feet, sole=sole,
             global_rot=None if rot[i] is None else rot[i].reshape(t, NUM_JOINTS, 4),
             params=params, body_model=plain["body_model"][i], truth=truth,
         ))

@@ -12,7 +12,7 @@ from typing import Sequence
 import numpy as np
 
 from pipeline.errors import InputError
-from pipeline.foot_geometry import foot_points_from_joints
+from pipeline.foot_geometry import fit_sole
 from pipeline.frames import to_z_up
 from pipeline.motion import HumanMotion, validate_motion
 from pipeline.readers.asf_amc import find_asf, read_amc, read_asf
@@ -49,10 +49,10 @@ def skeletal_to_motion(
     if len(calibrated) < 2:
         raise InputError(path, "nothing left after the T-pose lead-in")
     joints = resample_positions(calibrated, fps, options.target_fps).astype(np.float32)
+    sole = fit_sole(joints, options.target_fps, skeleton_map.sole)
     return validate_motion(HumanMotion(
         clip_id=clip_id, source_file=path, fps=options.target_fps, source_fps=fps, joints=joints,
-        foot_points=foot_points_from_joints(joints, options.target_fps, skeleton_map.sole),
-        checks=tuple(findings),
+        foot_points=sole.points(joints), sole=sole, checks=tuple(findings),
     ))
 
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.foot_geometry import SoleModel, foot_points_from_joints
+from pipeline.foot_geometry import SoleModel, fit_sole
 from pipeline.motion import ArtifactSpan, HumanMotion, SyntheticTruth, validate_motion
 from pipeline.synthetic.artifacts import (
     KINDS as ARTIFACT_KINDS,
@@ -121,9 +121,9 @@ def generate(spec: ClipSpec, cfg: SyntheticConfig, sole: SoleModel) -> HumanMoti
     joints[..., 2] += ground_z
     joints = joints.astype(np.float32)
     contacts = np.stack([tracks[0][2], tracks[0][3], tracks[1][2], tracks[1][3]], axis=-1)
+    fitted = fit_sole(joints, cfg.fps, sole)
     return validate_motion(HumanMotion(
         clip_id=spec.clip_id, source_file=f"synthetic://{spec.clip_id}", fps=cfg.fps,
-        source_fps=cfg.fps, joints=joints,
-        foot_points=foot_points_from_joints(joints, cfg.fps, sole),
+        source_fps=cfg.fps, joints=joints, foot_points=fitted.points(joints), sole=fitted,
         truth=SyntheticTruth(spec.kind, ground_z, contacts, spec.artifacts),
     ))
