@@ -86,12 +86,16 @@ def estimate_flat_pitch(ankle: np.ndarray, toe: np.ndarray, fps: float, model: S
     return out
 
 
-def _grid(start: np.ndarray, stop: float | np.ndarray, width: float) -> tuple[np.ndarray, np.ndarray]:
-    """Along-foot offsets s (F, 22) and lateral offsets w (22,) of an 11 x 2 point grid."""
-    s = np.linspace(0.0, 1.0, _ROWS)
-    along = start[..., None] + (np.asarray(stop) - start)[..., None] * s
-    along = np.repeat(along, 2, axis=-1)
-    lateral = np.tile([-0.5 * width, 0.5 * width], _ROWS)
+def _grid(model: SoleModel) -> tuple[np.ndarray, np.ndarray]:
+    """Along-foot offsets (2, 22) from each region's base point (heel: the sole origin below the
+    ankle; toe: the ball, ``ball`` ahead of it) and lateral offsets (2, 22) of the two regions'
+    11 x 2 point grids (m)."""
+    rows = np.repeat(np.linspace(0.0, 1.0, _ROWS), 2)
+    heel_start = -model.heel_back - 0.5 * model.heel_length
+    along = np.stack([heel_start + model.heel_length * rows,
+                      -model.toe_back + (model.toe_back + model.toe_forward) * rows])
+    lateral = np.stack([np.tile([-0.5 * model.heel_width, 0.5 * model.heel_width], _ROWS),
+                        np.tile([-0.5 * model.toe_width, 0.5 * model.toe_width], _ROWS)])
     return along, lateral
 
 
@@ -120,17 +124,12 @@ def sole_points(
     up = -s * x + c * z
     sole_origin = ankle - model.ankle_height * up
     ball = np.linalg.norm(toe - ankle, axis=-1) * np.cos(flat_pitch)  # (T, F)
-
-    heel_c = -model.heel_back
-    heel_s, heel_w = _grid(np.full_like(ball, heel_c - 0.5 * model.heel_length),
-                           heel_c + 0.5 * model.heel_length, model.heel_width)
-    toe_s, toe_w = _grid(ball - model.toe_back, ball + model.toe_forward, model.toe_width)
-
-    def place(along: np.ndarray, side: np.ndarray) -> np.ndarray:
-        return (sole_origin[..., None, :] + along[..., None] * forward[..., None, :]
-                + side[:, None] * y[..., None, :])
-
-    return np.stack([place(heel_s, heel_w), place(toe_s, toe_w)], axis=-3)
+    base = np.stack([sole_origin, sole_origin + ball[..., None] * forward], axis=-2)  # (T, F, 2, 3)
+    # point = base + along * forward + lateral * y: one small product per region and frame
+    basis = np.stack([base, np.broadcast_to(forward[..., None, :], base.shape),
+                      np.broadcast_to(y[..., None, :], base.shape)], axis=-2)  # (T, F, 2, 3, 3)
+    along, lateral = _grid(model)
+    return np.matmul(np.stack([np.ones_like(along), along, lateral], axis=-1), basis)
 
 
 _LEFT = [JOINT_INDEX[n] for n in ("left_knee", "left_ankle", "left_foot")]
