@@ -146,16 +146,16 @@ def _foot_joints(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
 class Sole:
     """The sole of one clip: the ``model``, the flat pitch ``theta0`` (rad) of each foot
     (``flat_pitch`` (2,): left, right) and how far each region's points are moved down
-    (``offsets`` (4,) m, LH, LT, RH, RT; NaN moves nothing: a region curation could not
-    calibrate)."""
+    (``offsets`` (4,) m, LH, LT, RH, RT; 0 for a region not calibrated)."""
 
     model: SoleModel
     flat_pitch: np.ndarray
     offsets: np.ndarray = field(default_factory=lambda: np.zeros(4))
 
     def calibrated(self, offsets: np.ndarray) -> Sole:
-        """The sole with its regions moved down by ``offsets`` (4,) m instead."""
-        return dataclasses.replace(self, offsets=np.asarray(offsets, np.float64))
+        """The sole with its regions moved down by ``offsets`` (4,) m more (NaN: a region not
+        calibrated, not moved)."""
+        return dataclasses.replace(self, offsets=self.offsets + np.nan_to_num(np.asarray(offsets, np.float64)))
 
     def points(self, joints: np.ndarray) -> np.ndarray:
         """Foot point sets (T, 4, 22, 3) float32 [LH, LT, RH, RT] of SMPL joints (T, 22, 3)
@@ -163,7 +163,7 @@ class Sole:
         knee, ankle, toe = _foot_joints(joints)
         points = sole_points(ankle, toe, knee, self.flat_pitch, self.model)  # (T, 2 feet, 2 regions, 22, 3)
         points = points.reshape(joints.shape[0], 4, POINTS_PER_REGION, 3)
-        points[..., 2] -= np.nan_to_num(self.offsets)[:, None]
+        points[..., 2] -= self.offsets[:, None]
         return points.astype(np.float32)
 
 

@@ -117,10 +117,12 @@ class HumanMotion:
         """A copy with ``changes``; a sole-model clip's foot points follow its joints and sole
         (they cannot be given)."""
         out = dataclasses.replace(self, **changes)
-        if out.sole is None or not {"joints", "sole"} & changes.keys():
+        if out.sole is None:
             return out
         if "foot_points" in changes:
             raise ValueError(f"{self.source_file}: clip {self.clip_id}'s foot points come from its sole model")
+        if not {"joints", "sole"} & changes.keys():
+            return out
         return dataclasses.replace(out, foot_points=out.sole.points(out.joints))
 
     def slice(self, start: int, stop: int) -> HumanMotion:

@@ -270,6 +270,36 @@ def test_sole_calibration_moves_each_region_to_where_it_stands():
     assert np.isnan(stance_offsets(few, slow(few), cfg)).all()
 
 
+def test_curation_grounds_and_calibrates_the_sole_it_stores():
+    """End to end on synthetic clips whose floor is not at z = 0: each chunk's foot points are
+    the filtered clip's moved down by the estimated ground and by its region's calibration
+    offset, and measured again, every calibrated region then stands at z = 0."""
+    from pipeline.curation.curate import CurationConfig, curate_clip
+    from pipeline.curation.filtering import filter_motion
+    from pipeline.curation.sole_calibration import stance_offsets
+    from pipeline.foot_geometry import SoleModel
+    from pipeline.synthetic import SyntheticConfig, clip_specs, generate
+
+    cfg = CurationConfig()
+    synth = SyntheticConfig(clips_per_kind=1)
+    calibrated = 0
+    for spec in clip_specs(synth)[:3]:
+        motion = generate(spec, synth, SoleModel())
+        clip = curate_clip(motion, cfg)
+        assert abs(clip.ground_offset) > 0.005
+        filtered = filter_motion(motion, cfg.filter)
+        expected = filtered.foot_points.astype(np.float64)
+        expected[..., 2] -= clip.ground_offset + np.nan_to_num(clip.sole_offsets)[:, None]
+        for chunk in clip.chunks:
+            got = chunk.motion.foot_points
+            assert np.allclose(got, expected[chunk.start:chunk.start + len(got)], atol=2e-6)
+        finite = np.isfinite(clip.sole_offsets)
+        calibrated += finite.sum()
+        again = stance_offsets(expected, slow_regions(motion.foot_points, motion.fps, cfg.contact), cfg.sole_calibration)
+        assert np.allclose(again[finite], 0.0, atol=1e-6)
+    assert calibrated >= 8
+
+
 def test_sole_calibration_finds_the_climbing_clips_raised_right_foot(motions_dir, skeleton_maps):
     """holosoma's mocap skeleton stands its right foot 1-2 cm above the ground on the floor, and
     higher than its left, by 5 mm at least on average, in every clip (the sole model's adult defaults do not fit it): uncalibrated, the labels miss 13% of the
@@ -304,8 +334,11 @@ def test_sole_calibration_finds_the_climbing_clips_raised_right_foot(motions_dir
     # points without a sole (mesh vertices; here left unfiltered, which needs no body model) stay
     unfiltered = dataclasses.replace(calibrated, filter=dataclasses.replace(calibrated.filter, min_frames=10**9))
     mesh = curate_clip(motion.replace(sole=None, body_model="anny"), unfiltered)
-    assert mesh.sole_offsets is None and mesh.chunks[0].motion.sole is None
-    assert np.array_equal(mesh.chunks[0].motion.foot_points[..., :2], motion.foot_points[:mesh.chunks[0].motion.num_frames, ..., :2])
+    first = mesh.chunks[0].motion
+    assert mesh.sole_offsets is None and first.sole is None
+    assert np.array_equal(first.foot_points[..., :2], motion.foot_points[:first.num_frames, ..., :2])
+    assert np.allclose(first.foot_points[..., 2], motion.foot_points[:first.num_frames, ..., 2] - mesh.ground_offset,
+                       atol=1e-6)  # grounded, not calibrated
     offsets = np.array(offsets)  # (clips, 4) LH, LT, RH, RT
     right_above_left = offsets[:, 2:] - offsets[:, :2]  # heel and toe
     assert np.all(right_above_left >= -0.002) and np.all(right_above_left.mean(axis=1) >= 0.005), offsets.round(3)

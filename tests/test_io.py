@@ -1,3 +1,4 @@
+import dataclasses
 import stat
 
 import numpy as np
@@ -44,12 +45,13 @@ def test_human_motion_round_trip(tmp_path, motions):
     assert table.column("sole").is_null().to_pylist() == [True] + [False] * (len(clips) - 1)
     write_table(table, path, schema.HUMAN_MOTION)
     back = table_to_motions(read_table(path, schema.HUMAN_MOTION))
-    for a, b in zip(clips, back):
+    for a, b in zip(clips, back, strict=True):
         assert a.clip_id == b.clip_id and np.array_equal(a.joints, b.joints)
         assert np.array_equal(a.foot_points, b.foot_points)  # derived on read, bit for bit
         assert (a.sole is None) == (b.sole is None)
         if a.sole is not None:
             assert a.sole.model == b.sole.model and np.array_equal(a.sole.flat_pitch, b.sole.flat_pitch)
+            assert np.array_equal(a.sole.offsets, b.sole.offsets)
         assert np.array_equal(a.truth.contacts, b.truth.contacts) and a.truth.artifacts == b.truth.artifacts
     assert np.allclose(back[0].params.transl, with_params.params.transl, atol=1e-6)
     assert back[0].params.gender == "female" and back[1].params is None and back[1].global_rot is None
@@ -57,23 +59,51 @@ def test_human_motion_round_trip(tmp_path, motions):
 
 def test_curated_chunks_derive_their_calibrated_foot_points_on_read(tmp_path, motions):
     """A chunk's foot points come back from its joints and its clip's calibrated sole exactly as
-    curation held them (the offsets, NaN for a region not calibrated, included), and a row
-    with neither points nor a sole is refused by name."""
+    curation held them (with the offsets it applied; a region the calibration left, NaN in
+    ``sole_offsets_m``, is moved by nothing), and a row with neither points nor a sole is
+    refused by name."""
     pairs = [(c, cur.ground_offset) for m in motions for cur in [curate_clip(m, CurationConfig())]
              for c in cur.chunks]
-    assert any(np.any(c.motion.sole.offsets != 0.0) for c, _ in pairs)
+    assert all(np.all(np.isfinite(c.motion.sole.offsets)) for c, _ in pairs)
+    assert any(np.all(c.motion.sole.offsets != 0.0) for c, _ in pairs)
+    chunk, ground = pairs[0]
+    uncalibrated = chunk.motion.sole.calibrated(-chunk.motion.sole.offsets)
+    partly = dataclasses.replace(chunk, sole_offsets=np.array([np.nan, 0.01, np.nan, -0.01]),
+                                 motion=chunk.motion.replace(sole=uncalibrated.calibrated([np.nan, 0.01, np.nan, -0.01])))
+    pairs.append((partly, ground))
     path = tmp_path / "part-00000.parquet"
     write_table(chunks_to_table(pairs), path, schema.CURATED_CHUNK)
     table = read_table(path, schema.CURATED_CHUNK)
+    assert table.column("foot_points").null_count == table.num_rows
     back = table_to_motions(table, "chunk_id")
-    for (chunk, _), motion in zip(pairs, back):
+    for (chunk, _), motion in zip(pairs, back, strict=True):
         assert motion.clip_id == chunk.chunk_id
         assert np.array_equal(motion.foot_points, chunk.motion.foot_points)
-        assert np.array_equal(motion.sole.offsets, chunk.motion.sole.offsets, equal_nan=True)
+        assert np.array_equal(motion.sole.offsets, chunk.motion.sole.offsets)
+    assert np.allclose(back[-1].sole.offsets, [0.0, 0.01, 0.0, -0.01], atol=1e-12)
+    assert np.isnan(table.column("sole_offsets_m")[len(pairs) - 1].as_py()[0])
+    heights = back[-1].foot_points[..., 2] - uncalibrated.points(back[-1].joints)[..., 2]
+    assert np.allclose(heights, -np.array([0.0, 0.01, 0.0, -0.01])[:, None], atol=1e-6)
     broken = table.set_column(table.schema.get_field_index("sole"), schema.SOLE,
                               pa.nulls(table.num_rows, schema.SOLE.type))
     with pytest.raises(ValueError, match="neither foot points nor a sole"):
         table_to_motions(broken, "chunk_id")
+
+
+def test_a_sole_model_clip_s_foot_points_follow_its_joints_and_cannot_be_set(motions):
+    from pipeline.curation.filtering import FilterConfig, filter_motion
+
+    motion = motions[0]
+    moved = motion.replace(joints=motion.joints + np.float32(0.5))
+    assert np.allclose(moved.foot_points, motion.foot_points + np.float32(0.5), atol=1e-6)
+    with pytest.raises(ValueError, match="come from its sole model"):
+        motion.replace(foot_points=motion.foot_points + 1.0)
+    with pytest.raises(ValueError, match="come from its sole model"):
+        motion.replace(joints=motion.joints, foot_points=motion.foot_points)
+    bare = motion.replace(sole=None)  # points without a sole model or body-model parameters
+    assert np.array_equal(bare.replace(foot_points=motion.foot_points + 1.0).foot_points, motion.foot_points + 1.0)
+    with pytest.raises(ValueError, match=f"{motion.source_file}: a positional clip needs its sole model"):
+        filter_motion(bare, FilterConfig())
 
 
 def test_writes_are_deterministic_and_atomic(tmp_path, motions):

@@ -70,12 +70,12 @@ def filter_motion(motion: HumanMotion, cfg: FilterConfig, pose_fn: PoseFn | None
         posed = pose_fn(params)
         return motion.replace(joints=posed.joints, foot_points=posed.foot_points,
                               global_rot=posed.global_rot, params=params)
+    if motion.sole is None:
+        raise ValueError(f"{motion.source_file}: a positional clip needs its sole model to be filtered")
     pelvis = motion.joints[:, PELVIS].astype(np.float64)
     global_rot = motion.global_rot
     if global_rot is not None:
         global_rot = lowpass_quaternions(global_rot, cfg.pose_cutoff_hz, motion.fps, cfg.order)
         global_rot = global_rot.astype(np.float32)
-    if motion.sole is None:
-        raise ValueError(f"{motion.source_file}: a positional clip needs its sole model to be filtered")
     joints = filter_points(motion.joints, pelvis, motion.fps, cfg).astype(np.float32)
     return motion.replace(joints=joints, global_rot=global_rot)  # the sole follows the joints

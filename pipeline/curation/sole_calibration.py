@@ -7,11 +7,11 @@ higher on one foot, or whose toe joint is not at the ball of the foot, then stan
 centimetre or two above (or in) the floor on every stance, and the region's contact labels miss
 those stances.
 
-Calibration reads, after ground alignment (ground at z = 0, Z-up metres), where each region
-stands: its **stance height** is the median height of the region's lowest point over its
+Calibration reads, on the filtered clip, where each region stands above the estimated ground
+(Z-up metres): its **stance height** is the median height of the region's lowest point over its
 *stance frames near the ground* -- frames where the region moves horizontally slower than the
 contact speed limit (its source point centroid, central differences) and its lowest point is
-within ``window`` of z = 0. The region's points are then moved down by that height (up, where
+within ``window`` of the ground. The region's points are then moved down by that height (up, where
 it is negative), at most ``max_shift`` either way; a region with fewer than ``min_frames`` such
 frames is not moved (its offset is reported as NaN). The offsets correct the sole model's ankle
 height (heel regions) and toe height (toe regions) for this clip. Stances on raised

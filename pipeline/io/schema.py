@@ -44,11 +44,13 @@ def frames_of(width: int, value: pa.DataType = pa.float32()) -> pa.DataType:
 _ARTIFACT = pa.struct([("kind", pa.string()), ("start", pa.int32()), ("stop", pa.int32())])
 
 #: A positional source's sole (pipeline.foot_geometry.Sole): the sole model's fields (m, deg,
-#: m/s, frames), each foot's flat pitch (rad; left, right) and each region's calibration offset
-#: (m down; LH, LT, RH, RT; NaN: not calibrated). Its foot points are ``Sole.points(joints)``,
-#: derived on read (pipeline.io.tables.table_to_motions); null for body-model sources.
+#: m/s, frames), each foot's flat pitch (rad; left, right) and the offset each region's points
+#: are moved down by (m; LH, LT, RH, RT; 0 where not calibrated: ``sole_offsets_m`` of a chunk
+#: says what the calibration measured, NaN for too few stances). Its foot points are
+#: ``Sole.points(joints)``, derived on read (pipeline.io.tables.table_to_motions); null for
+#: body-model sources.
 SOLE = pa.field("sole", pa.struct(
-    [pa.field(f.name, pa.int32() if f.type == "int" else pa.float64(), nullable=False)
+    [pa.field(f.name, pa.int32() if f.type in ("int", int) else pa.float64(), nullable=False)
      for f in dataclasses.fields(SoleModel)]
     # plain lists (2 and 4 values): Parquet does not read fixed-size lists back under a null struct
     + [pa.field("flat_pitch_rad", pa.list_(pa.float64()), nullable=False),

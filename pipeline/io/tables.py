@@ -1,7 +1,9 @@
 """Conversions between the canonical objects and their Arrow tables (the stage boundaries).
 
-A sole-model clip's foot points are stored as its sole and derived on read (bit for bit what
-the stage that wrote the table held: float32 joints are stored exactly, the sole in float64).
+A sole-model clip's foot points are stored as its sole and derived on read: bit for bit what
+the stage that wrote the table held, on the same machine and numpy build (float32 joints are
+stored exactly, the sole in float64; another CPU's vectorised sin, cos and matmul may differ in
+the last bit).
 """
 
 from __future__ import annotations
