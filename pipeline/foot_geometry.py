@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.skeleton import JOINT_INDEX, POINTS_PER_REGION
+from pipeline.skeleton import JOINT_INDEX, NUM_REGIONS, POINTS_PER_REGION
 
 _UP = np.array([0.0, 0.0, 1.0])
 _ROWS = POINTS_PER_REGION // 2
@@ -150,7 +150,7 @@ class Sole:
 
     model: SoleModel
     flat_pitch: np.ndarray
-    offsets: np.ndarray = field(default_factory=lambda: np.zeros(4))
+    offsets: np.ndarray = field(default_factory=lambda: np.zeros(NUM_REGIONS))
 
     def calibrated(self, offsets: np.ndarray) -> Sole:
         """The sole with its regions moved down by ``offsets`` (4,) m more (NaN: a region not

@@ -88,6 +88,12 @@ def test_curated_chunks_derive_their_calibrated_foot_points_on_read(tmp_path, mo
                               pa.nulls(table.num_rows, schema.SOLE.type))
     with pytest.raises(ValueError, match="neither foot points nor a sole"):
         table_to_motions(broken, "chunk_id")
+    rows = table.column("sole").to_pylist()
+    rows[0]["offsets_m"] = rows[0]["offsets_m"][:3]
+    short = table.set_column(table.schema.get_field_index("sole"), schema.SOLE, pa.array(rows, schema.SOLE.type))
+    first = table.column("source_file")[0].as_py()
+    with pytest.raises(ValueError, match=f"{first}: row .*its sole has 2 flat pitches and 3 offsets"):
+        table_to_motions(short, "chunk_id")
 
 
 def test_a_sole_model_clip_s_foot_points_follow_its_joints_and_cannot_be_set(motions):

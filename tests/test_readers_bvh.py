@@ -193,8 +193,9 @@ def test_the_dialect_control_wobbles_a_real_clip_smoothly_and_carries_the_feet(m
     shift (every joint and axis changes sign over the clip, which a 0.3 Hz sine does within
     3.3 s); each foot moves rigidly, its toe base exactly as its ankle, and both its regions'
     points, which the clip's sole derives from the joints, too, except on the few frames whose
-    foot axis is near vertical (the knee, which moves on its own, orients the foot there); the same seed gives the same clip and another seed another; a clip posed from
-    body-model parameters is refused (curation would pose it anew)."""
+    foot axis is near vertical (the knee, which moves on its own, orients the foot there); the
+    same seed gives the same clip and another seed another; a clip posed from body-model
+    parameters is refused (curation would pose it anew)."""
     from pipeline.bench.dialect import wobbled
     from pipeline.motion import SmplParams
     from pipeline.skeleton import JOINT_INDEX

@@ -13,8 +13,8 @@ same frame of the same clip), which separates the retargeting's difference from 
 A control reads the difference against the measurement's own resolution: the original clips
 again, each joint moved by a smooth offset of ``--control-mm`` millimetres per axis (sines of
 0.3-1 Hz, a fresh draw per ``--controls`` seed, each foot's toe base moved with its ankle and
-the sole following the joints: :func:`wobbled`), well below the joint-centre error of motion capture but not below every
-threshold (it adds up to 1.9 cm/s per axis, which can move a foot across the planted labels'
+the sole following the joints: :func:`wobbled`), well below the joint-centre error of motion
+capture but not below every threshold (it adds up to 1.9 cm/s per axis, which can move a foot across the planted labels'
 10 cm/s). Printed beside the dialect's difference: the least and greatest difference the
 controls give each figure, and how far the re-export and the control move the joints
 (:func:`displacement_mm`).
@@ -98,8 +98,8 @@ def wobbled(motion: HumanMotion, amplitude_m: float, seed: int) -> HumanMotion:
     foot's toe base takes its ankle's offset, and its sole regions' points, which the clip's
     sole gives from the joints, follow: the foot moves as one rigid body, except on the frames
     whose foot axis is near vertical, where the knee (moved on its own) orients the sole.
-    Rotations (``global_rot``) are kept. A clip posed from body-model parameters is refused: curation poses it anew from
-    them, which would undo the wobble."""
+    Rotations (``global_rot``) are kept. A clip posed from body-model parameters is refused:
+    curation poses it anew from them, which would undo the wobble."""
     if motion.params is not None:
         raise ValueError(f"{motion.source_file}: clip {motion.clip_id} is posed from body-model parameters; "
                          "the wobble control is for positional sources")

@@ -63,13 +63,16 @@ def _sole_column(soles: Sequence[Sole | None]) -> pa.Array:
     return pa.array([None if s is None else row(s) for s in soles], S.SOLE.type)
 
 
-def _sole(row: dict | None) -> Sole | None:
+def _sole(row: dict | None, where: str) -> Sole | None:
+    """The :class:`Sole` of a ``sole`` column's row (``None`` for a null); ``where`` names the
+    row in the error for a malformed one."""
     if row is None:
         return None
     model = SoleModel(**{k: v for k, v in row.items() if k not in ("flat_pitch_rad", "offsets_m")})
     pitch, offsets = np.array(row["flat_pitch_rad"], np.float64), np.array(row["offsets_m"], np.float64)
     if pitch.shape != (2,) or offsets.shape != (NUM_REGIONS,):
-        raise ValueError(f"a sole has {pitch.size} flat pitches and {offsets.size} offsets, expected 2 and 4")
+        raise ValueError(f"{where}: its sole has {pitch.size} flat pitches and {offsets.size} offsets, "
+                         f"expected 2 and {NUM_REGIONS}")
     return Sole(model, pitch, offsets)
 
 
@@ -148,14 +151,14 @@ def table_to_motions(table: pa.Table, id_column: str = "clip_id") -> list[HumanM
                 plain["motion_kind"][i], plain["gt_ground_z"][i], contacts[i],
                 tuple(ArtifactSpan(a["kind"], a["start"], a["stop"]) for a in plain["gt_artifacts"][i] or []))
         clip_joints = joints[i].reshape(t, NUM_JOINTS, 3)
-        sole = _sole(plain["sole"][i])
+        where = f"{plain['source_file'][i]}: row {plain[id_column][i]!r}"
+        sole = _sole(plain["sole"][i], where)
         if sole is not None:
             clip_feet = sole.points(clip_joints)
         elif feet[i] is not None:
             clip_feet = feet[i].reshape(t, NUM_REGIONS, POINTS_PER_REGION, 3)
         else:
-            raise ValueError(f"{plain['source_file'][i]}: row {plain[id_column][i]!r} has neither foot points "
-                             "nor a sole")
+            raise ValueError(f"{where} has neither foot points nor a sole")
         out.append(HumanMotion(
             clip_id=plain[id_column][i], source_file=plain["source_file"][i], fps=plain["fps"][i],
             source_fps=plain["source_fps"][i], joints=clip_joints, foot_points=clip_feet, sole=sole,
