@@ -129,6 +129,7 @@ def test_banded_solve_equals_dense():
     jac[np.abs(np.subtract.outer(np.arange(30) // 5, np.arange(28) // 4)) > 1] = 0.0
     dense = jac.T @ jac
     for d in range(3):
+        system.couple(d, 3)
         for t in range(7 - d):
             system.blocks[d, t] = dense[t * 4:(t + 1) * 4, (t + d) * 4:(t + d + 1) * 4]
     assert np.allclose(system.dense(), dense)
@@ -276,12 +277,14 @@ def test_speed_projection_is_exact_and_stays_in_the_box():
     assert np.array_equal(limit_speeds(calm, limit), calm)  # feasible input is untouched
 
 
-def test_the_band_is_as_wide_as_the_nonzeros():
+def test_the_band_is_as_wide_as_the_couplings():
     """Couplings two frames apart that are diagonal (stencils) or near it (a 2 x 2 block) give a
-    band of 2 m + 1, not 3 m - 1; the solve still equals the dense one."""
+    band of 2 m + 1, not 3 m - 1; the solve still equals the dense one. The adders declare the
+    reach themselves, and the band follows the declarations, not the values."""
     rng = np.random.default_rng(1)
     frames, m = 9, 5
     system = BlockBanded(frames, m, bandwidth=2)
+    assert system.half_bandwidth() == m - 1  # nothing coupled yet: the diagonal blocks alone
     dense = np.zeros((frames * m, frames * m))
     for t in range(frames):
         a = rng.normal(size=(m, 2 * m))
@@ -295,15 +298,20 @@ def test_the_band_is_as_wide_as_the_nonzeros():
         c[1:3, 1:3] += 0.05 * rng.normal(size=(2, 2))
         dense[t * m:(t + 1) * m, (t + 2) * m:(t + 3) * m] += c
         dense[(t + 2) * m:(t + 3) * m, t * m:(t + 1) * m] += c.T
-    for d in range(3):
-        for t in range(frames - d):
-            system.blocks[d, t] = dense[t * m:(t + 1) * m, (t + d) * m:(t + d + 1) * m]
+    system.blocks[0] = [dense[t * m:(t + 1) * m, t * m:(t + 1) * m] for t in range(frames)]
+    system.add_block(1, slice(0, m), np.array([dense[t * m:(t + 1) * m, (t + 1) * m:(t + 2) * m]
+                                               for t in range(frames - 1)]))
+    assert system.half_bandwidth() == 2 * m - 1  # a dense coupling of neighbours
+    two_apart = np.array([dense[t * m:(t + 1) * m, (t + 2) * m:(t + 3) * m] for t in range(frames - 2)])
+    system.add_diagonal(2, np.arange(m), np.diagonal(two_apart, axis1=1, axis2=2))
+    assert system.half_bandwidth() == 2 * m
+    off_diagonal = two_apart - np.diagonal(two_apart, axis1=1, axis2=2)[..., None] * np.eye(m)
+    system.add_block(2, slice(1, 3), off_diagonal[:, 1:3, 1:3])
     assert system.half_bandwidth() == 2 * m + 1
+    assert np.allclose(system.dense(), dense)
     assert system.band().shape == (2 * m + 2, frames * m)
     rhs, damping = rng.normal(size=frames * m), np.full(frames * m, 0.5)
     assert np.allclose(system.solve(rhs, damping), np.linalg.solve(dense + np.diag(damping), rhs))
-    system.blocks[2] = 0.0  # no coupling two apart: the band of a dense neighbour coupling
-    assert system.half_bandwidth() == 2 * m - 1
 
 
 def test_band_matvec_equals_dense():

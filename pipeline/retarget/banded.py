@@ -4,10 +4,13 @@ Variables are frame-major: frame ``t`` owns ``x[t*m:(t+1)*m]``. A residual that 
 ``t .. t+k`` couples blocks at most ``k`` apart, so ``H = J^T W J`` is block-banded.
 :class:`BlockBanded` accumulates its upper blocks ``H[t, t+d]`` for ``d = 0..bandwidth`` and
 solves with LAPACK's banded Cholesky (``scipy.linalg.solveh_banded``), never forming the dense
-``(T m) x (T m)`` matrix. The band is as wide as the nonzeros need (:meth:`BlockBanded.half_bandwidth`):
-PhySINK's only couplings two frames apart are per-variable stencils and the root rotation, so its
-band is ``2 m + 2`` wide instead of ``3 m - 1``, and the Cholesky (cost ~ ``n u^2``) runs twice as
-fast. The blocks are copied into LAPACK's band storage through strided views (one per block row
+``(T m) x (T m)`` matrix. The band is as wide as the couplings need
+(:meth:`BlockBanded.half_bandwidth`): whoever adds to a block diagonal ``d >= 1`` declares how far
+from the blocks' diagonal its entries reach (:meth:`BlockBanded.couple`; the adders here do it
+themselves), so the band's shape is known without scanning the values, and it is the same at
+every iterate. PhySINK's only couplings two frames apart are per-variable stencils and the root
+rotation, so its band is ``2 m + 2`` wide instead of ``3 m - 1``, and the Cholesky (cost ~
+``n u^2``) runs twice as fast. The blocks are copied into LAPACK's band storage through strided views (one per block row
 and block diagonal), not element by element.
 """
 
@@ -24,36 +27,44 @@ class BlockBanded:
     def __init__(self, frames: int, m: int, bandwidth: int) -> None:
         self.frames, self.m, self.bandwidth = frames, m, bandwidth
         self.blocks = np.zeros((bandwidth + 1, frames, m, m))
+        self.reach = np.full(bandwidth + 1, -1)  # per block diagonal: the largest |b - a| of an entry
+        self.reach[0] = m - 1
+
+    def couple(self, d: int, reach: int) -> None:
+        """Declare that block diagonal ``d`` has entries ``(a, b)`` with ``|b - a| <= reach``
+        (entries further out must stay zero: the band leaves them out)."""
+        self.reach[d] = max(self.reach[d], min(reach, self.m - 1))
 
     def add_diagonal(self, d: int, variables: np.ndarray, values: np.ndarray, start: int = 0) -> None:
         """``H[t, t+d][v, v] += values[t - start, i]`` for each variable ``v = variables[i]``."""
+        self.couple(d, 0)
         view = self.blocks[d, start:start + len(values)]
         view[:, variables, variables] += values
+
+    def add_block(self, d: int, columns: slice, values: np.ndarray, start: int = 0) -> None:
+        """``H[t, t+d][columns, columns] += values[t - start]`` (values (count, c, c))."""
+        self.couple(d, columns.stop - columns.start - 1)
+        self.blocks[d, start:start + len(values), columns, columns] += values
 
     def diagonal(self) -> np.ndarray:
         return np.diagonal(self.blocks[0], axis1=1, axis2=2).reshape(-1)
 
-    def _nonzero_offsets(self, d: int) -> np.ndarray:
-        """The offsets ``b - a`` (sorted) of the nonzero entries of block diagonal ``d``."""
-        rows, cols = np.nonzero(np.any(self.blocks[d] != 0.0, axis=0))
-        return np.unique(cols - rows)
-
     def half_bandwidth(self) -> int:
-        """The band LAPACK needs: the largest ``j - i`` of a nonzero ``H[i, j]``. A block
-        diagonal ``d`` whose nonzeros sit near its diagonal (smoothness stencils, the root's
-        rotation block) needs ``d m + max(b - a)``, far less than the dense ``(d + 1) m - 1``."""
-        width = self.m - 1 if self.frames else 0
-        for d in range(1, self.bandwidth + 1):
-            offsets = self._nonzero_offsets(d)
-            if offsets.size:
-                width = max(width, d * self.m + int(offsets[-1]))
-        return width
+        """The band LAPACK needs: the largest ``j - i`` of an entry ``H[i, j]`` the couplings
+        allow. A block diagonal ``d`` whose entries sit near its diagonal (smoothness stencils,
+        the root's rotation block) needs ``d m + reach``, far less than the dense ``(d + 1) m -
+        1``."""
+        if not self.frames:
+            return 0
+        coupled = [d * self.m + int(self.reach[d]) for d in range(min(self.bandwidth, self.frames - 1) + 1)
+                   if self.reach[d] >= 0]
+        return max(coupled)
 
     def band(self) -> np.ndarray:
         """LAPACK upper band storage ``ab[u + i - j, j] = H[i, j]`` with ``u`` =
         :meth:`half_bandwidth`, in Fortran order as LAPACK reads it. A block diagonal that fits
-        the band whole is one strided copy; one that does not is copied by its nonzero
-        diagonals (the rest of it is zero: that is what ``u`` means)."""
+        the band whole is one strided copy; one that does not is copied by the diagonals its reach
+        covers (the rest of it is zero: that is what :meth:`couple` declares)."""
         m, frames = self.m, self.frames
         n = frames * m
         u = self.half_bandwidth()
@@ -63,7 +74,7 @@ class BlockBanded:
         column = m * (u + 1) * item  # one frame further along the band
         for d in range(self.bandwidth + 1):
             count = frames - d
-            if count <= 0:
+            if count <= 0 or self.reach[d] < 0:
                 continue
             # entry (t, a, b) of block diagonal d: row u - d m + a - b of column (t + d) m + b
             base = d * m * (u + 1) + u - d * m
@@ -76,7 +87,8 @@ class BlockBanded:
                 view = as_strided(flat[base:], shape=(count, m, m), strides=(column, item, u * item), writeable=True)
                 view[...] = self.blocks[d, :count]
             else:
-                for k in self._nonzero_offsets(d):  # entries (t, a, a + k)
+                reach = int(self.reach[d])
+                for k in range(-reach, reach + 1):  # entries (t, a, a + k)
                     first = max(0, -k)
                     length = m - abs(k)
                     start = base + (first + k) * (u + 1) - k

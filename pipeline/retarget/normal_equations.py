@@ -37,9 +37,9 @@ def _add_pair(blocks: PairBlocks, system: BlockBanded, grad: np.ndarray) -> None
     first, second, c = blocks.first, blocks.second, blocks.columns
     ft, st = np.swapaxes(first, 1, 2), np.swapaxes(second, 1, 2)
     r = blocks.residual.astype(first.dtype)[..., None]
-    system.blocks[0, :-1, c, c] += ft @ first
-    system.blocks[0, 1:, c, c] += st @ second
-    system.blocks[1, :-1, c, c] += ft @ second
+    system.add_block(0, c, ft @ first)
+    system.add_block(0, c, st @ second, start=1)
+    system.add_block(1, c, ft @ second)
     grad[:-1, c] += (ft @ r)[..., 0]
     grad[1:, c] += (st @ r)[..., 0]
 
@@ -76,7 +76,7 @@ def _add_triple(blocks: TripleBlocks, system: BlockBanded, grad: np.ndarray) -> 
         ja_t = np.swapaxes(jac[a], 1, 2)
         grad[a:frames - 2 + a, c] += (ja_t @ r)[..., 0]
         for b in range(a, 3):
-            system.blocks[b - a, a:frames - 2 + a, c, c] += ja_t @ jac[b]
+            system.add_block(b - a, c, ja_t @ jac[b], start=a)
 
 
 def cost(blocks: list[Blocks]) -> float:

@@ -30,14 +30,17 @@ if TYPE_CHECKING:  # model.py uses point_jacobians below
 def point_jacobians(stacks: np.ndarray, points: np.ndarray) -> np.ndarray:
     """World Jacobians (T, P, 3, c) of points (T, P, 3, world, m) from joint Jacobian stacks
     (T, 6, c) (Pinocchio's WORLD ``data.J``: the velocity of the point at the world origin,
-    then the angular velocity): ``J_lin - p x J_ang``, column by column, in C order and the
-    stacks' dtype. Not masked: a column off a point's chain is whatever the stack holds."""
-    p = points.astype(stacks.dtype)[..., None]  # (T, P, 3, 1)
-    ang = stacks[:, None, 3:, :]  # (T, 1, 3, c)
-    cross = np.stack([p[:, :, 1] * ang[:, :, 2] - p[:, :, 2] * ang[:, :, 1],
-                      p[:, :, 2] * ang[:, :, 0] - p[:, :, 0] * ang[:, :, 2],
-                      p[:, :, 0] * ang[:, :, 1] - p[:, :, 1] * ang[:, :, 0]], axis=2)
-    return np.subtract(stacks[:, None, :3, :], cross, order="C")
+    then the angular velocity): ``J_lin - p x J_ang = [I | -[p]x] J``, one batched product of
+    each point's (3, 6) lever with its frame's stack, in C order and the stacks' dtype. Not
+    masked: a column off a point's chain is whatever the stack holds."""
+    p = points.astype(stacks.dtype)
+    lever = np.zeros(p.shape[:2] + (3, 6), dtype=stacks.dtype)
+    lever[..., 0, 0] = lever[..., 1, 1] = lever[..., 2, 2] = 1.0
+    x, y, z = p[..., 0], p[..., 1], p[..., 2]
+    lever[..., 0, 4], lever[..., 0, 5] = z, -y  # -[p]x: row i is -(p x e_k)_i for k = 0, 1, 2
+    lever[..., 1, 3], lever[..., 1, 5] = -z, x
+    lever[..., 2, 3], lever[..., 2, 4] = y, -x
+    return lever @ stacks[:, None]
 
 
 class Kinematics:
@@ -100,5 +103,5 @@ class Kinematics:
             stacks = np.take(stacks, columns, axis=-1)
         pos = self.points(q)
         jac = point_jacobians(stacks, pos)
-        jac *= support[None, :, None, :]
+        jac *= support.astype(dtype)[None, :, None, :]  # a float mask multiplies twice as fast as a bool one
         return pos, jac
