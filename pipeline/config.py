@@ -7,6 +7,7 @@ typed dataclasses. Unknown keys are errors, so a typo in ``conf/`` or an overrid
 from __future__ import annotations
 
 import dataclasses
+import functools
 import typing
 from pathlib import Path
 from typing import Any, Mapping, Sequence, TypeVar
@@ -37,11 +38,18 @@ def _convert(tp: Any, value: Any) -> Any:
     return value
 
 
+@functools.cache
+def _type_hints(cls: type) -> dict[str, Any]:
+    """``typing.get_type_hints`` of a dataclass, once per class (it evaluates every annotation
+    string anew on each call: a third of a millisecond, paid per chunk by the retargeting)."""
+    return typing.get_type_hints(cls)
+
+
 def build(cls: type[T], mapping: Mapping[str, Any] | None) -> T:
     """An instance of dataclass ``cls`` from ``mapping`` (nested dataclasses and tuples
     converted; missing keys take the dataclass defaults)."""
     mapping = dict(mapping or {})
-    hints = typing.get_type_hints(cls)
+    hints = _type_hints(cls)
     names = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(mapping) - names)
     if unknown:
