@@ -314,6 +314,30 @@ def test_the_band_is_as_wide_as_the_couplings():
     assert np.allclose(system.solve(rhs, damping), np.linalg.solve(dense + np.diag(damping), rhs))
 
 
+@pytest.mark.parametrize("robot", ["g1", "h1_2"])
+def test_the_assembled_band_solves_as_the_dense_system(request, robot):
+    """PhySINK's own Gauss-Newton system, every term on and every hinge active (joints faster
+    than their limits, soles below the ground): the terms declare every coupling they add, so
+    the band LAPACK factorises holds all of ``H`` and its solve equals the dense one. A term
+    that wrote a coupling without declaring it would be left out of the band, not of ``dense``."""
+    rt = request.getfixturevalue(robot)
+    targets, x0 = _standing(rt)
+    x = _perturbed(x0, np.random.default_rng(11), 0.05)
+    x.joints[1::2] += 0.5
+    x.root_pos[:, 2] -= 0.03
+    physink = build(RetargetConfig, OmegaConf.to_container(compose([]).retarget, resolve=True)).weights("physink")
+    problem = Problem(rt.robot, rt.kin, targets, physink, SolverSettings())
+    system = problem.linearize(x).system
+    m = problem.vars_per_frame
+    assert system.half_bandwidth() == 2 * m + 2  # the root rotation's stencil reaches 2 beyond 2 m
+    dense = system.dense()
+    assert np.abs(dense[:m, 2 * m:3 * m]).max() > 0 and np.abs(dense[:m, m:2 * m]).max() > 0
+    rng = np.random.default_rng(12)
+    rhs, damping = rng.normal(size=len(dense)), 1e-3 * (np.diag(dense) + 1e-6)
+    expected = np.linalg.solve(dense + np.diag(damping), rhs)
+    assert np.allclose(system.solve(rhs, damping), expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())
+
+
 def test_band_matvec_equals_dense():
     """``H @ x`` from the blocks, as the gain ratio's predicted decrease uses it."""
     rng = np.random.default_rng(5)
