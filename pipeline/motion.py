@@ -80,9 +80,9 @@ class HumanMotion:
       (:data:`pipeline.skeleton.FOOT_REGIONS`): mesh vertices for body-model sources, points of a
       sole model for positional sources.
     * ``sole``: a positional source's sole (:class:`pipeline.foot_geometry.Sole`), ``None`` for
-      mesh vertices. With a sole, ``foot_points`` is ``sole.points(joints)`` always:
-      :meth:`replace` derives them anew when the joints or the sole change, and the tables store
-      the sole instead of the points.
+      mesh vertices. With a sole, ``foot_points`` is ``sole.points(joints)`` always: leave them
+      out and the clip derives them when it is made and whenever :meth:`replace` changes its
+      joints or sole; the tables store the sole instead of the points.
     * ``global_rot`` (T, 22, 4) float32 wxyz or ``None``: each joint's world rotation relative to
       the canonical rest pose (T-pose facing +X), where the source has rotations.
     * ``params``: the SMPL-family parameters the joints were posed from, if any, and
@@ -97,13 +97,19 @@ class HumanMotion:
     fps: float
     source_fps: float
     joints: np.ndarray
-    foot_points: np.ndarray
+    foot_points: np.ndarray | None = None
     global_rot: np.ndarray | None = None
     params: SmplParams | None = None
     body_model: str | None = None
     truth: SyntheticTruth | None = None
     sole: Sole | None = None
     checks: tuple = ()
+
+    def __post_init__(self) -> None:
+        if self.foot_points is None:
+            if self.sole is None:
+                raise ValueError(f"{self.source_file}: clip {self.clip_id} has neither foot points nor a sole")
+            object.__setattr__(self, "foot_points", self.sole.points(self.joints))
 
     @property
     def num_frames(self) -> int:
@@ -115,15 +121,13 @@ class HumanMotion:
 
     def replace(self, **changes: object) -> HumanMotion:
         """A copy with ``changes``; a sole-model clip's foot points follow its joints and sole
-        (they cannot be given)."""
-        out = dataclasses.replace(self, **changes)
-        if out.sole is None:
-            return out
-        if "foot_points" in changes:
-            raise ValueError(f"{self.source_file}: clip {self.clip_id}'s foot points come from its sole model")
-        if not {"joints", "sole"} & changes.keys():
-            return out
-        return dataclasses.replace(out, foot_points=out.sole.points(out.joints))
+        (they cannot be given), and a clip that drops its sole keeps the points it had."""
+        if changes.get("sole", self.sole) is not None:
+            if "foot_points" in changes:
+                raise ValueError(f"{self.source_file}: clip {self.clip_id}'s foot points come from its sole model")
+            if {"joints", "sole"} & changes.keys():
+                changes["foot_points"] = None  # derived anew by __post_init__
+        return dataclasses.replace(self, **changes)
 
     def slice(self, start: int, stop: int) -> HumanMotion:
         """Frames ``[start, stop)`` of every per-frame array."""

@@ -99,7 +99,7 @@ def shift_to_ground(motion: HumanMotion, ground: float, sole: Sole | None = None
     joints = motion.joints.copy()
     joints[..., 2] -= ground
     if motion.sole is not None:
-        return motion.replace(joints=joints, params=params, sole=sole or motion.sole)
+        return motion.replace(joints=joints, params=params, sole=motion.sole if sole is None else sole)
     feet = motion.foot_points.copy()
     feet[..., 2] -= ground
     return motion.replace(joints=joints, foot_points=feet, params=params)

@@ -153,12 +153,8 @@ def table_to_motions(table: pa.Table, id_column: str = "clip_id") -> list[HumanM
         clip_joints = joints[i].reshape(t, NUM_JOINTS, 3)
         where = f"{plain['source_file'][i]}: row {plain[id_column][i]!r}"
         sole = _sole(plain["sole"][i], where)
-        if sole is not None:
-            clip_feet = sole.points(clip_joints)
-        elif feet[i] is not None:
-            clip_feet = feet[i].reshape(t, NUM_REGIONS, POINTS_PER_REGION, 3)
-        else:
-            raise ValueError(f"{where} has neither foot points nor a sole")
+        # a sole's points are derived by HumanMotion, which refuses a row with neither
+        clip_feet = None if sole is not None or feet[i] is None else feet[i].reshape(t, NUM_REGIONS, POINTS_PER_REGION, 3)
         out.append(HumanMotion(
             clip_id=plain[id_column][i], source_file=plain["source_file"][i], fps=plain["fps"][i],
             source_fps=plain["source_fps"][i], joints=clip_joints, foot_points=clip_feet, sole=sole,

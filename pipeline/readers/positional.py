@@ -52,7 +52,7 @@ def skeletal_to_motion(
     sole = fit_sole(joints, options.target_fps, skeleton_map.sole)
     return validate_motion(HumanMotion(
         clip_id=clip_id, source_file=path, fps=options.target_fps, source_fps=fps, joints=joints,
-        foot_points=sole.points(joints), sole=sole, checks=tuple(findings),
+        sole=sole, checks=tuple(findings),
     ))
 
 

@@ -124,6 +124,6 @@ def generate(spec: ClipSpec, cfg: SyntheticConfig, sole: SoleModel) -> HumanMoti
     fitted = fit_sole(joints, cfg.fps, sole)
     return validate_motion(HumanMotion(
         clip_id=spec.clip_id, source_file=f"synthetic://{spec.clip_id}", fps=cfg.fps,
-        source_fps=cfg.fps, joints=joints, foot_points=fitted.points(joints), sole=fitted,
+        source_fps=cfg.fps, joints=joints, sole=fitted,
         truth=SyntheticTruth(spec.kind, ground_z, contacts, spec.artifacts),
     ))
