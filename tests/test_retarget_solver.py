@@ -122,6 +122,36 @@ def test_gradient_matches_finite_differences(request, robot, term):
         assert abs(numeric - analytic) <= 1e-4 * max(1.0, abs(numeric)), (term, numeric, analytic)
 
 
+#: The hinges (penetration, joint speed) give curvature from a margin before their residual
+#: starts, by design (the step sees the hinge coming), so their H is not J^T J of the residual.
+SMOOTH_TERMS = sorted(set(TERMS) - {"penetration", "feasibility_velocity"})
+
+
+@pytest.mark.parametrize("robot", ["g1", "h1_2"])
+@pytest.mark.parametrize("term", SMOOTH_TERMS)
+def test_gauss_newton_matrix_matches_finite_differences(request, robot, term):
+    """The assembled banded H = J^T J of each term: d^T H d against |J d|^2 with J d from
+    central differences of the term's residuals (IRLS weights held), along random directions;
+    every frame and block diagonal enters (the direction moves every variable of every frame)."""
+    rt = request.getfixturevalue(robot)
+    targets, x0 = _standing(rt)
+    x = _perturbed(x0, np.random.default_rng(5), 0.05)
+    problem = Problem(rt.robot, rt.kin, targets, TERMS[term], SolverSettings())
+    lin = problem.linearize(x)
+
+    def residuals(step: np.ndarray) -> np.ndarray:
+        it = problem.iterate(problem.apply(x, step), jacobians=False)
+        return np.concatenate([b.residual.ravel() for b in problem.blocks(it, lin.reweighting, True).values()])
+
+    rng = np.random.default_rng(6)
+    for _ in range(3):
+        direction = rng.normal(size=lin.grad.shape)
+        eps = 1e-6
+        jd = (residuals(eps * direction) - residuals(-eps * direction)) / (2 * eps)
+        numeric, analytic = jd @ jd, direction @ lin.system.matvec(direction)
+        assert abs(numeric - analytic) <= 1e-4 * max(1.0, numeric), (term, numeric, analytic)
+
+
 def test_banded_solve_equals_dense():
     rng = np.random.default_rng(0)
     system = BlockBanded(frames=7, m=4, bandwidth=2)

@@ -52,6 +52,26 @@ def test_pinocchio_kinematics_match_mujoco(robot):
     assert worst <= 1e-9
 
 
+def test_the_kept_placements_never_answer_for_other_configurations(robot):
+    """The workspace keeps the last configurations' placements: the same configurations again
+    (a new array, equal values) reuse them, anything else, the same array changed in place
+    included, is computed anew, and changing what it returned changes nothing it keeps."""
+    rng = np.random.default_rng(1)
+    first, second = random_configurations(robot, 6, rng), random_configurations(robot, 6, rng)
+    kin, fresh = Kinematics(robot), lambda q: Kinematics(robot).points(q)
+    points = kin.points(first)
+    assert np.array_equal(kin.points(first.copy()), points)
+    assert np.array_equal(kin.points(second), fresh(second))
+    assert np.array_equal(kin.points(first), fresh(first))
+    first[:, 7:] += 0.1  # in place
+    assert np.array_equal(kin.points(first), fresh(first))
+    assert not np.array_equal(kin.points(first), points)
+    assert np.array_equal(kin.points(first[:3]), fresh(first[:3]))
+    answer, rotations = kin.points_and_rotations(first, robot.orientation_joint)
+    answer[...], rotations[...] = 0.0, 0.0  # what it returns is the caller's to change
+    assert np.array_equal(kin.points(first), fresh(first))
+
+
 def test_point_jacobians_match_finite_differences(robot):
     import pinocchio as pin
 

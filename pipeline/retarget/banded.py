@@ -107,12 +107,12 @@ class BlockBanded:
     def matvec(self, x: np.ndarray) -> np.ndarray:
         """``H @ x`` for a vector of length T m, from the blocks (never the dense matrix)."""
         frames, m = self.frames, self.m
-        v = x.reshape(frames, m)
-        out = np.einsum("tab,tb->ta", self.blocks[0], v)
+        v = x.reshape(frames, m, 1)
+        out = (self.blocks[0] @ v)[..., 0]
         for d in range(1, min(self.bandwidth, frames - 1) + 1):
             upper = self.blocks[d, :frames - d]
-            out[:frames - d] += np.einsum("tab,tb->ta", upper, v[d:])
-            out[d:] += np.einsum("tab,ta->tb", upper, v[:frames - d])
+            out[:frames - d] += (upper @ v[d:])[..., 0]
+            out[d:] += (np.swapaxes(upper, 1, 2) @ v[:frames - d])[..., 0]
         return out.reshape(-1)
 
     def dense(self) -> np.ndarray:

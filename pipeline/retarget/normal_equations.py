@@ -58,13 +58,17 @@ _STENCIL = (1.0, -2.0, 1.0)
 
 
 def _add_stencil(blocks: StencilBlocks, system: BlockBanded, grad: np.ndarray) -> None:
+    """The stencil's products, summed per block diagonal first: residual ``k`` of frame
+    ``t - 1 + k`` meets residual ``l`` on block diagonal ``l - k`` at frame ``t - 1 + k``."""
     frames = system.frames
     weight = blocks.sqrt_weight**2
     variables = np.arange(len(weight))
+    for d in range(3):
+        coeff = np.zeros((frames - d, len(weight)))
+        for k in range(3 - d):
+            coeff[k:k + frames - 2] += _STENCIL[k] * _STENCIL[k + d] * weight
+        system.add_diagonal(d, variables, coeff)
     for k in range(3):
-        for l in range(k, 3):
-            coeff = np.broadcast_to(_STENCIL[k] * _STENCIL[l] * weight, (frames - 2, len(weight)))
-            system.add_diagonal(l - k, variables, coeff, start=k)
         grad[k:frames - 2 + k] += _STENCIL[k] * blocks.residual * blocks.sqrt_weight
 
 

@@ -10,6 +10,7 @@ towards the left hip, z up along the spine).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,8 +38,10 @@ class Targets:
     def num_frames(self) -> int:
         return int(self.joints.shape[0])
 
-    @property
+    @functools.cached_property
     def bone_units(self) -> np.ndarray:
+        """Unit vectors (T, B, 3) of ``bones`` (computed once: the solver reads them every
+        evaluation)."""
         return self.bones / np.maximum(np.linalg.norm(self.bones, axis=-1, keepdims=True), 1e-9)
 
 

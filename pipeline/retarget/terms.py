@@ -87,7 +87,7 @@ class JointRateBlocks:
 @dataclass(frozen=True)
 class TripleBlocks:
     residual: np.ndarray  # (T-2, R)
-    jacobians: tuple[np.ndarray, np.ndarray, np.ndarray]  # (T-2, R, c) for frames t, t+1, t+2
+    jacobians: tuple[np.ndarray, np.ndarray, np.ndarray] | None  # (T-2, R, c) for frames t, t+1, t+2
     columns: slice  # the variables of a frame the Jacobians are on
 
 
@@ -175,10 +175,9 @@ def bone_direction(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -
     u, norm = _unit(bone)
     sw = np.sqrt(weight)
     du = None
-    if dbone is not None:  # d unit(b) = (I - u u^T) db / |b|
-        u32 = u.astype(dbone.dtype)
-        along = np.einsum("tbi,tbim->tbm", u32, dbone)
-        du = _scaled(dbone - u32[..., None] * along[:, :, None, :], sw / norm)
+    if dbone is not None:  # d unit(b) = (I - u u^T) db / |b|: one (3, 3) product per bone
+        projector = (np.eye(3) - u[..., :, None] * u[..., None, :]) * (sw / norm)[..., None]
+        du = projector.astype(dbone.dtype) @ dbone
     return FrameBlocks(_rows((u - problem.targets.bone_units) * sw), _jac_rows(du))
 
 
@@ -282,11 +281,14 @@ def smooth_rotation(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) 
     rel = np.swapaxes(it.x.root_rot[:-1], -1, -2) @ it.x.root_rot[1:]  # (T-1, 3, 3)
     omega = quat_to_rotvec(matrix_to_quat(rel))
     sw = np.sqrt(weight)
+    residual = (omega[1:] - omega[:-1]) * sw
+    if it.jacobians is None:
+        return TripleBlocks(residual, None, slice(3, 6))
     inv = right_jacobian_inverse(omega)  # (T-1, 3, 3)
     before = -inv @ np.swapaxes(rel, -1, -2)  # d w_k / d delta_k
     after = inv  # d w_k / d delta_k+1
     blocks = (-before[:-1] * sw, (before[1:] - after[:-1]) * sw, after[1:] * sw)  # acc_k = w_k+1 - w_k
-    return TripleBlocks((omega[1:] - omega[:-1]) * sw, blocks, slice(3, 6))
+    return TripleBlocks(residual, blocks, slice(3, 6))
 
 
 Term = Callable[["Problem", "Iterate", dict], Blocks | None]

@@ -44,7 +44,10 @@ def point_jacobians(stacks: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 
 class Kinematics:
-    """A reusable workspace (Pinocchio ``Data``) for one robot; not thread-safe."""
+    """A reusable workspace (Pinocchio ``Data``) for one robot; not thread-safe. It keeps the
+    placements of the last configurations it was given (read-only), so that a solver that
+    evaluates a candidate's points and then linearises at the same candidate runs the
+    placement pass once."""
 
     def __init__(self, robot: RobotModel) -> None:
         self.robot = robot
@@ -53,16 +56,22 @@ class Kinematics:
         if not self.mass > 0.0:
             raise ValueError(f"robot {robot.name}: the model has no mass; placements cannot be read")
         self._column = robot.point_joint - 1  # the regressor's joint blocks start at joint 1
+        self._last: tuple[np.ndarray, np.ndarray] | None = None  # (configurations, placements)
 
     def _placements(self, q: np.ndarray) -> np.ndarray:
-        """World placements of every joint but the universe, as (T, 3, J, 4): ``[..., 0]`` the
-        translation, ``[..., 1:]`` the rotation."""
+        """World placements of every joint but the universe, as (T, 3, J, 4), read-only:
+        ``[..., 0]`` the translation, ``[..., 1:]`` the rotation."""
+        if self._last is not None and self._last[0].shape == q.shape and np.array_equal(self._last[0], q):
+            return self._last[1]
         model, data = self.robot.model, self.data
         out = np.empty((len(q), 3, model.njoints - 1, 4))
         flat = out.reshape(len(q), 3, -1)
         for t, config in enumerate(q):
             flat[t] = pin.computeStaticRegressor(model, data, config)
-        return out * self.mass
+        out *= self.mass
+        out.flags.writeable = False
+        self._last = (np.array(q, dtype=np.float64), out)
+        return out
 
     def _positions(self, placement: np.ndarray) -> np.ndarray:
         """Points (T, P, 3) from joint placements (T, 3, J, 4)."""
