@@ -10,8 +10,11 @@ Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the
 Milliseconds per iteration = milliseconds per chunk / iterations per chunk (frame-wise and
 banded iterations alike). The calls per chunk of the costly steps (linearisations, banded
 solves, cost evaluations (the one of the final solution included), frame-wise cost
-evaluations, and kinematics passes, with or without Jacobians) are counted too: they do not
-vary with the machine's load. cProfile's own overhead inflates the Python groups, so the
+evaluations, kinematics evaluations (with or without Jacobians), and of these the Pinocchio
+passes that ran: placement passes (the kinematics workspace reuses the last configurations'
+placements, so an evaluation at the same configurations runs none) and Jacobian passes; the
+metrics' placement pass after the solve included) are counted too: they do not vary with the
+machine's load. cProfile's own overhead inflates the Python groups, so the
 split is a guide to where the time goes; ``retarget`` measures the speed.
 """
 
@@ -86,7 +89,9 @@ COUNTED = (
     ("banded_solves", "pipeline/retarget/banded.py", "solve"),
     ("cost_evaluations", "pipeline/retarget/physink.py", "cost"),
     ("frame_cost_evaluations", "pipeline/retarget/physink.py", "frame_costs"),
-    ("kinematics_passes", "pipeline/retarget/physink.py", "iterate"),
+    ("kinematics_evaluations", "pipeline/retarget/physink.py", "iterate"),
+    ("placement_passes", "pipeline/robots/kinematics.py", "_placement_pass"),
+    ("jacobian_passes", "pipeline/robots/kinematics.py", "points_and_jacobians"),
 )
 
 

@@ -61,8 +61,12 @@ class Kinematics:
     def _placements(self, q: np.ndarray) -> np.ndarray:
         """World placements of every joint but the universe, as (T, 3, J, 4), read-only:
         ``[..., 0]`` the translation, ``[..., 1:]`` the rotation."""
-        if self._last is not None and self._last[0].shape == q.shape and np.array_equal(self._last[0], q):
-            return self._last[1]
+        if self._last is None or self._last[0].shape != q.shape or not np.array_equal(self._last[0], q):
+            self._last = (np.array(q, dtype=np.float64), self._placement_pass(q))
+        return self._last[1]
+
+    def _placement_pass(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`_placements` computed: one Pinocchio pass over the configurations."""
         model, data = self.robot.model, self.data
         out = np.empty((len(q), 3, model.njoints - 1, 4))
         flat = out.reshape(len(q), 3, -1)
@@ -70,7 +74,6 @@ class Kinematics:
             flat[t] = pin.computeStaticRegressor(model, data, config)
         out *= self.mass
         out.flags.writeable = False
-        self._last = (np.array(q, dtype=np.float64), out)
         return out
 
     def _positions(self, placement: np.ndarray) -> np.ndarray:
