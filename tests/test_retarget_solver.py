@@ -149,7 +149,7 @@ def test_gauss_newton_matrix_matches_finite_differences(request, robot, term):
         eps = 1e-6
         jd = (residuals(eps * direction) - residuals(-eps * direction)) / (2 * eps)
         numeric, analytic = jd @ jd, direction @ lin.system.matvec(direction)
-        assert abs(numeric - analytic) <= 1e-4 * max(1.0, numeric), (term, numeric, analytic)
+        assert abs(numeric - analytic) <= 1e-6 * max(1.0, numeric), (term, numeric, analytic)
 
 
 def test_banded_solve_equals_dense():

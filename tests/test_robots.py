@@ -59,13 +59,18 @@ def test_the_kept_placements_never_answer_for_other_configurations(robot):
     rng = np.random.default_rng(1)
     first, second = random_configurations(robot, 6, rng), random_configurations(robot, 6, rng)
     kin, fresh = Kinematics(robot), lambda q: Kinematics(robot).points(q)
+    passes = []
+    run_pass = kin._placement_pass
+    kin._placement_pass = lambda q: passes.append(len(q)) or run_pass(q)
     points = kin.points(first)
-    assert np.array_equal(kin.points(first.copy()), points)
+    assert np.array_equal(kin.points(first.copy()), points) and passes == [6]  # reused
     assert np.array_equal(kin.points(second), fresh(second))
-    assert np.array_equal(kin.points(first), fresh(first))
+    assert np.array_equal(kin.points(first), fresh(first)) and passes == [6, 6, 6]
     first[:, 7:] += 0.1  # in place
     assert np.array_equal(kin.points(first), fresh(first))
     assert not np.array_equal(kin.points(first), points)
+    first[0, 7] += 1e-9  # a tiny step is another configuration too
+    assert np.array_equal(kin.points(first), fresh(first)) and len(passes) == 5
     assert np.array_equal(kin.points(first[:3]), fresh(first[:3]))
     answer, rotations = kin.points_and_rotations(first, robot.orientation_joint)
     answer[...], rotations[...] = 0.0, 0.0  # what it returns is the caller's to change

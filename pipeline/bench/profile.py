@@ -10,11 +10,10 @@ Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the
 Milliseconds per iteration = milliseconds per chunk / iterations per chunk (frame-wise and
 banded iterations alike). The calls per chunk of the costly steps (linearisations, banded
 solves, cost evaluations (the one of the final solution included), frame-wise cost
-evaluations, kinematics evaluations (with or without Jacobians), and of these the Pinocchio
-passes that ran: placement passes (the kinematics workspace reuses the last configurations'
-placements, so an evaluation at the same configurations runs none) and Jacobian passes; the
-metrics' placement pass after the solve included) are counted too: they do not vary with the
-machine's load. cProfile's own overhead inflates the Python groups, so the
+evaluations, kinematics evaluations (with or without Jacobians), and the Pinocchio passes
+that ran in the whole chunk, metrics included: placement passes (the kinematics workspace
+reuses the last configurations' placements, so an evaluation at the same configurations runs
+none) and Jacobian passes) are counted too: they do not vary with the machine's load. cProfile's own overhead inflates the Python groups, so the
 split is a guide to where the time goes; ``retarget`` measures the speed.
 """
 
