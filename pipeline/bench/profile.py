@@ -13,8 +13,9 @@ solves, cost evaluations (the one of the final solution included), frame-wise co
 evaluations, kinematics evaluations (with or without Jacobians), and the Pinocchio passes
 that ran in the whole chunk, metrics included: placement passes (the kinematics workspace
 reuses the last configurations' placements, so an evaluation at the same configurations runs
-none) and Jacobian passes) are counted too: they do not vary with the machine's load. cProfile's own overhead inflates the Python groups, so the
-split is a guide to where the time goes; ``retarget`` measures the speed.
+none) and Jacobian passes) are counted too: they do not vary with the machine's load.
+cProfile's own overhead inflates the Python groups, so the split is a guide to where the time
+goes; ``retarget`` measures the speed.
 """
 
 from __future__ import annotations

@@ -61,7 +61,7 @@ class Kinematics:
     def _placements(self, q: np.ndarray) -> np.ndarray:
         """World placements of every joint but the universe, as (T, 3, J, 4), read-only:
         ``[..., 0]`` the translation, ``[..., 1:]`` the rotation."""
-        if self._last is None or self._last[0].shape != q.shape or not np.array_equal(self._last[0], q):
+        if self._last is None or not np.array_equal(self._last[0], q):  # unequal shapes are unequal
             self._last = (np.array(q, dtype=np.float64), self._placement_pass(q))
         return self._last[1]
 
