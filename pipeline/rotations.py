@@ -80,6 +80,14 @@ def rotate_vector(matrices: np.ndarray, vector: np.ndarray) -> np.ndarray:
     return matrices[..., 0] * vector[0] + matrices[..., 1] * vector[1] + matrices[..., 2] * vector[2]
 
 
+def times_constant(matrices: np.ndarray, constant: np.ndarray) -> np.ndarray:
+    """``matrices @ constant`` for matrices (..., k, 3) and one (3, n) matrix, as one 2-D product
+    over all rows (``matmul`` with a broadcast constant loops over the small matrices)."""
+    matrices = np.asarray(matrices)
+    rows = np.ascontiguousarray(matrices).reshape(-1, matrices.shape[-1])
+    return (rows @ constant).reshape(matrices.shape[:-1] + (constant.shape[-1],))
+
+
 def matrix_to_euler(matrix: np.ndarray, order: str) -> np.ndarray:
     """Euler angles (..., 3) in radians with ``euler_to_matrix(angles, order) == matrix``
     (``order`` of three distinct axes, as in a BVH ``CHANNELS`` line)."""

@@ -66,3 +66,15 @@ def test_make_continuous_removes_sign_flips(rng):
     fixed = R.quat_make_continuous(flipped)
     assert np.all(np.sum(fixed[1:] * fixed[:-1], -1) > 0)
     assert np.allclose(R.quat_to_matrix(fixed), R.quat_to_matrix(q), atol=1e-12)
+
+
+def test_times_constant_is_the_matrix_product(rng):
+    """Stacks of matrices times one constant matrix, as one 2-D product, against ``matmul``,
+    for C-ordered, transposed (non-contiguous) and broadcast stacks."""
+    stack = rng.normal(size=(25, 4, 3, 3))
+    constant = rng.normal(size=(3, 3))
+    for matrices in (stack, np.swapaxes(stack, -1, -2), np.broadcast_to(stack[0, 0], (7, 3, 3))):
+        got = R.times_constant(matrices, constant)
+        assert got.shape == matrices.shape
+        assert np.allclose(got, matrices @ constant, rtol=0, atol=1e-12)
+    assert R.times_constant(stack[..., :2, :], rng.normal(size=(3, 5))).shape == (25, 4, 2, 5)

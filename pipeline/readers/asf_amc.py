@@ -19,7 +19,7 @@ import numpy as np
 
 from pipeline.errors import InputError
 from pipeline.readers.bvh import SkeletalMotion
-from pipeline.rotations import euler_to_matrix, rotate_by_euler, rotate_vector
+from pipeline.rotations import euler_to_matrix, rotate_by_euler, rotate_vector, times_constant
 
 _INCH = 0.0254
 
@@ -233,7 +233,7 @@ def _forward_kinematics(skeleton: AsfSkeleton, columns: dict[str, np.ndarray], f
     # each bone's local (axis) frame in the world, R_parent @ C @ M, and its world rotation R = that @ C^T
     axes_in_world = [_turn_extrinsic(np.broadcast_to(skeleton.root_axis, (frames, 3, 3)).copy(), rot_vals,
                                      rot_axes.upper())]
-    world = {"root": axes_in_world[0] @ skeleton.root_axis.T}
+    world = {"root": times_constant(axes_in_world[0], skeleton.root_axis.T)}
     starts = {"root": trans}
     stack = list(reversed(skeleton.children.get("root", [])))
     parent_of = {c: p for p, cs in skeleton.children.items() for c in cs}
@@ -243,10 +243,10 @@ def _forward_kinematics(skeleton: AsfSkeleton, columns: dict[str, np.ndarray], f
         parent = parent_of[name]
         start = starts[parent] if parent == "root" else starts[parent] + _bone_vector(
             skeleton.bones[parent], world[parent], scale)
-        local = world[parent] @ bone.axis
+        local = times_constant(world[parent], bone.axis)
         if bone.dofs and name in columns:
             _turn_extrinsic(local, to_rad(columns[name]), "".join(d[1] for d in bone.dofs).upper())
-        world[name] = local @ bone.axis.T
+        world[name] = times_constant(local, bone.axis.T)
         starts[name] = np.broadcast_to(start, (frames, 3))
         names.append(name)
         positions.append(starts[name])
