@@ -15,7 +15,8 @@ that ran in the whole chunk, metrics included: placement passes (the kinematics 
 reuses the last configurations' placements, so an evaluation at the same configurations runs
 none) and Jacobian passes) are counted too: they do not vary with the machine's load.
 cProfile's own overhead inflates the Python groups, so the split is a guide to where the time
-goes; ``retarget`` measures the speed.
+goes; ``retarget`` measures the speed. A second pass, not profiled, tells why banded steps are
+rejected (:func:`rejected_candidates`).
 """
 
 from __future__ import annotations
@@ -25,8 +26,11 @@ import cProfile
 import pstats
 import tempfile
 from pathlib import Path
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
+import numpy as np
 from omegaconf import OmegaConf
 
 from pipeline.bench import machine
@@ -103,6 +107,50 @@ def call_counts(stats: pstats.Stats) -> dict[str, int]:
             for label, fragment, function in COUNTED}
 
 
+@contextmanager
+def rejected_candidates() -> Iterator[dict[str, Any]]:
+    """While open, every candidate of a banded step (a cost evaluation with the reweighting of
+    the linearisation it was tried from) whose cost is not below the cost at that iterate is a
+    rejected candidate: the returned dict counts them (``rejected``, and ``accepted`` for the
+    others) and sums, term by term, how much each term's cost rose or fell on them
+    (``rises``). Each linearisation and each rejected candidate costs one more evaluation of
+    the terms, so the times of a pass under it mean nothing."""
+    from pipeline.retarget.physink import Problem
+
+    found: dict[str, Any] = {"rejected": 0, "accepted": 0, "rises": {}}
+    at_iterate: dict[int, tuple[float, dict[str, float]]] = {}  # id of the reweighting -> cost, terms
+    linearize, cost = Problem.linearize, Problem.cost
+
+    def term_costs(problem: Problem, x: Any, irls: Any) -> dict[str, float]:
+        blocks = problem.blocks(problem.iterate(x, jacobians=False), irls, temporal=True)
+        return {name: float(np.sum(b.residual**2)) for name, b in blocks.items()}
+
+    def linearize_and_note(problem: Problem, x: Any, temporal: bool = True) -> Any:
+        lin = linearize(problem, x, temporal)
+        if temporal:
+            at_iterate.clear()
+            at_iterate[id(lin.reweighting)] = (lin.cost, term_costs(problem, x, lin.reweighting))
+        return lin
+
+    def cost_and_note(problem: Problem, x: Any, irls: Any, temporal: bool = True) -> float:
+        value = cost(problem, x, irls, temporal)
+        if temporal and id(irls) in at_iterate:
+            before, terms = at_iterate[id(irls)]
+            if value < before:
+                found["accepted"] += 1
+            else:
+                found["rejected"] += 1
+                for name, c in term_costs(problem, x, irls).items():
+                    found["rises"][name] = found["rises"].get(name, 0.0) + c - terms[name]
+        return value
+
+    Problem.linearize, Problem.cost = linearize_and_note, cost_and_note  # type: ignore[method-assign]
+    try:
+        yield found
+    finally:
+        Problem.linearize, Problem.cost = linearize, cost  # type: ignore[method-assign]
+
+
 def run(args: argparse.Namespace) -> dict[str, Any]:
     from pipeline.bench.retarget import curated_chunks, posed_chunks
     from pipeline.config import build
@@ -123,6 +171,13 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         out = rt.run("physink", joints, feet, contacts, fps, planted)
         profiler.disable()
         iterations += out.iterations
+    with rejected_candidates() as rejected:
+        for (joints, feet), contacts, planted, fps, _ in posed:
+            rt.run("physink", joints, feet, contacts, fps, planted)
+    rises = rejected["rises"]
+    rise_total = sum(max(v, 0.0) for v in rises.values())
+    rise_shares = {name: max(v, 0.0) / rise_total if rise_total > 0 else 0.0
+                   for name, v in sorted(rises.items(), key=lambda kv: -kv[1])}
     stats = pstats.Stats(profiler)
     seconds = grouped_seconds(stats)
     per_chunk = {label: calls / len(posed) for label, calls in call_counts(stats).items()}
@@ -133,9 +188,15 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     for group, ms in per_iteration.items():
         print(f"  {group:18s} {ms:7.2f} ms  {100 * ms * iterations / (1e3 * total):5.1f} %")
     print("  per chunk: " + ", ".join(f"{label.replace('_', ' ')} {n:.2f}" for label, n in per_chunk.items()))
+    print(f"  banded candidates per chunk: {rejected['rejected'] / len(posed):.2f} rejected, "
+          f"{rejected['accepted'] / len(posed):.2f} accepted; the terms whose cost rose on the rejected ones: "
+          + ", ".join(f"{name} {share:.0%}" for name, share in rise_shares.items() if share >= 0.005))
     return {"benchmark": "profile", "machine": machine(), "robot": args.robot, "chunks": len(posed),
             "iterations": iterations, "ms_per_iteration": 1e3 * total / iterations,
-            "ms_per_iteration_by_group": per_iteration, "calls_per_chunk": per_chunk}
+            "ms_per_iteration_by_group": per_iteration, "calls_per_chunk": per_chunk,
+            "rejected_candidates_per_chunk": rejected["rejected"] / len(posed),
+            "accepted_candidates_per_chunk": rejected["accepted"] / len(posed),
+            "rejected_cost_rises": rises, "rejected_cost_rise_shares": rise_shares}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
