@@ -48,6 +48,7 @@ def test_rejected_candidates_are_the_solvers_own_rejections_and_name_the_rising_
     assert 0 < found["accepted"] <= info.iterations
     rises = found["rises"]
     assert rises["joint_speed"] > 0.0  # the hinges the model did not see coming
+    assert sum(found["largest_rise"].values()) == found["rejected"]  # one leading term per rejected candidate
     assert sum(rises.values()) >= 0.0  # on each rejected candidate the cost did not fall
     again, _ = solve(problem, start)
     assert np.array_equal(again.joints, x.joints)  # counting changes nothing the solver does

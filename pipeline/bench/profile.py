@@ -112,12 +112,12 @@ def rejected_candidates() -> Iterator[dict[str, Any]]:
     """While open, every candidate of a banded step (a cost evaluation with the reweighting of
     the linearisation it was tried from) whose cost is not below the cost at that iterate is a
     rejected candidate: the returned dict counts them (``rejected``, and ``accepted`` for the
-    others) and sums, term by term, how much each term's cost rose or fell on them
-    (``rises``). Each linearisation and each rejected candidate costs one more evaluation of
+    others), sums, term by term, how much each term's cost rose or fell on them (``rises``),
+    and counts on how many each term's cost rose the most (``largest_rise``). Each linearisation and each rejected candidate costs one more evaluation of
     the terms, so the times of a pass under it mean nothing."""
     from pipeline.retarget.physink import Problem
 
-    found: dict[str, Any] = {"rejected": 0, "accepted": 0, "rises": {}}
+    found: dict[str, Any] = {"rejected": 0, "accepted": 0, "rises": {}, "largest_rise": {}}
     at_iterate: dict[int, tuple[float, dict[str, float]]] = {}  # id of the reweighting -> cost, terms
     linearize, cost = Problem.linearize, Problem.cost
 
@@ -140,8 +140,11 @@ def rejected_candidates() -> Iterator[dict[str, Any]]:
                 found["accepted"] += 1
             else:
                 found["rejected"] += 1
-                for name, c in term_costs(problem, x, irls).items():
-                    found["rises"][name] = found["rises"].get(name, 0.0) + c - terms[name]
+                changes = {name: c - terms[name] for name, c in term_costs(problem, x, irls).items()}
+                for name, change in changes.items():
+                    found["rises"][name] = found["rises"].get(name, 0.0) + change
+                largest = max(changes, key=changes.get)
+                found["largest_rise"][largest] = found["largest_rise"].get(largest, 0) + 1
         return value
 
     Problem.linearize, Problem.cost = linearize_and_note, cost_and_note  # type: ignore[method-assign]
@@ -178,6 +181,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     rise_total = sum(max(v, 0.0) for v in rises.values())
     rise_shares = {name: max(v, 0.0) / rise_total if rise_total > 0 else 0.0
                    for name, v in sorted(rises.items(), key=lambda kv: -kv[1])}
+    led = dict(sorted(rejected["largest_rise"].items(), key=lambda kv: -kv[1]))
     stats = pstats.Stats(profiler)
     seconds = grouped_seconds(stats)
     per_chunk = {label: calls / len(posed) for label, calls in call_counts(stats).items()}
@@ -189,14 +193,17 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         print(f"  {group:18s} {ms:7.2f} ms  {100 * ms * iterations / (1e3 * total):5.1f} %")
     print("  per chunk: " + ", ".join(f"{label.replace('_', ' ')} {n:.2f}" for label, n in per_chunk.items()))
     print(f"  banded candidates per chunk: {rejected['rejected'] / len(posed):.2f} rejected, "
-          f"{rejected['accepted'] / len(posed):.2f} accepted; the terms whose cost rose on the rejected ones: "
+          f"{rejected['accepted'] / len(posed):.2f} accepted; the term whose cost rose the most on each: "
+          + ", ".join(f"{name} {n / max(rejected['rejected'], 1):.0%}" for name, n in led.items())
+          + "; of the summed rises: "
           + ", ".join(f"{name} {share:.0%}" for name, share in rise_shares.items() if share >= 0.005))
     return {"benchmark": "profile", "machine": machine(), "robot": args.robot, "chunks": len(posed),
             "iterations": iterations, "ms_per_iteration": 1e3 * total / iterations,
             "ms_per_iteration_by_group": per_iteration, "calls_per_chunk": per_chunk,
             "rejected_candidates_per_chunk": rejected["rejected"] / len(posed),
             "accepted_candidates_per_chunk": rejected["accepted"] / len(posed),
-            "rejected_cost_rises": rises, "rejected_cost_rise_shares": rise_shares}
+            "rejected_cost_rises": rises, "rejected_cost_rise_shares": rise_shares,
+            "rejected_largest_rise_counts": led}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
