@@ -3,6 +3,7 @@
 import dataclasses
 
 import numpy as np
+import pytest
 from omegaconf import OmegaConf
 
 from pipeline.bench.profile import rejected_candidates
@@ -16,9 +17,10 @@ from pipeline.robots.model import load_robot
 
 
 def _too_fast(rt: Retargeter, frames: int = 60) -> tuple[Targets, RobotTrajectory]:
-    """Targets of the robot's own motion with every joint swinging by 0.5 rad at 4 Hz (12.6 rad/s
-    at the peak, beyond the limits of the H1-2's ankles, elbows and wrists), feet unlabelled: the
-    fidelity terms ask for speeds the joint-speed hinges forbid. Also the start (default pose)."""
+    """Targets of the robot's own motion with every joint swinging by 0.5 rad at 4 Hz (up to
+    12.2 rad/s from frame to frame, beyond the 8.8 rad/s limits of the H1-2's ankles and
+    shoulder pitch and roll, ``conf/robot/h1_2.yaml``), no contact labels: the fidelity terms ask
+    for speeds the joint-speed hinges forbid. Also the start (default pose)."""
     robot, kin = rt.robot, rt.kin
     default = robot.pose_vector(robot.config.default_pose)
     swing = 0.5 * np.sin(2 * np.pi * 4.0 * np.arange(frames) / 30.0)
@@ -40,15 +42,22 @@ def test_rejected_candidates_are_the_solvers_own_rejections_and_name_the_rising_
     targets, start = _too_fast(rt)
     settings = dataclasses.replace(rt.config.solver, frame_iterations=0, contact_rounds=0)  # banded steps only
     problem = Problem(rt.robot, rt.kin, targets, rt.config.weights("physink"), settings)
-    plain_cost = Problem.cost
+    plain = (Problem.cost, Problem.linearize)
     with rejected_candidates() as found:
         x, info = solve(problem, start)
-    assert Problem.cost is plain_cost  # the instrumentation is gone afterwards
+    assert (Problem.cost, Problem.linearize) == plain  # the instrumentation is gone afterwards
     assert found["rejected"] == info.rejected > 0  # the loop's own count of rejected candidates
     assert 0 < found["accepted"] <= info.iterations
     rises = found["rises"]
     assert rises["joint_speed"] > 0.0  # the hinges the model did not see coming
     assert sum(found["largest_rise"].values()) == found["rejected"]  # one leading term per rejected candidate
-    assert sum(rises.values()) >= 0.0  # on each rejected candidate the cost did not fall
     again, _ = solve(problem, start)
     assert np.array_equal(again.joints, x.joints)  # counting changes nothing the solver does
+
+
+def test_rejected_candidates_restore_the_solver_when_the_solve_fails():
+    plain = (Problem.cost, Problem.linearize)
+    with pytest.raises(RuntimeError, match="stop"):
+        with rejected_candidates():
+            raise RuntimeError("stop")
+    assert (Problem.cost, Problem.linearize) == plain

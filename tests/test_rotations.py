@@ -77,4 +77,7 @@ def test_times_constant_is_the_matrix_product(rng):
         got = R.times_constant(matrices, constant)
         assert got.shape == matrices.shape
         assert np.allclose(got, matrices @ constant, rtol=0, atol=1e-12)
-    assert R.times_constant(stack[..., :2, :], rng.normal(size=(3, 5))).shape == (25, 4, 2, 5)
+    wide = rng.normal(size=(3, 5))
+    got = R.times_constant(stack[..., :2, :], wide)
+    assert got.shape == (25, 4, 2, 5)
+    assert np.allclose(got, stack[..., :2, :] @ wide, rtol=0, atol=1e-12)

@@ -118,7 +118,7 @@ def rejected_candidates() -> Iterator[dict[str, Any]]:
     from pipeline.retarget.physink import Problem
 
     found: dict[str, Any] = {"rejected": 0, "accepted": 0, "rises": {}, "largest_rise": {}}
-    at_iterate: dict[int, tuple[float, dict[str, float]]] = {}  # id of the reweighting -> cost, terms
+    at_iterate: list[tuple[Any, float, dict[str, float]]] = []  # the latest (reweighting, cost, terms)
     linearize, cost = Problem.linearize, Problem.cost
 
     def term_costs(problem: Problem, x: Any, irls: Any) -> dict[str, float]:
@@ -128,14 +128,13 @@ def rejected_candidates() -> Iterator[dict[str, Any]]:
     def linearize_and_note(problem: Problem, x: Any, temporal: bool = True) -> Any:
         lin = linearize(problem, x, temporal)
         if temporal:
-            at_iterate.clear()
-            at_iterate[id(lin.reweighting)] = (lin.cost, term_costs(problem, x, lin.reweighting))
+            at_iterate[:] = [(lin.reweighting, lin.cost, term_costs(problem, x, lin.reweighting))]
         return lin
 
     def cost_and_note(problem: Problem, x: Any, irls: Any, temporal: bool = True) -> float:
         value = cost(problem, x, irls, temporal)
-        if temporal and id(irls) in at_iterate:
-            before, terms = at_iterate[id(irls)]
+        if temporal and at_iterate and irls is at_iterate[0][0]:
+            _, before, terms = at_iterate[0]
             if value < before:
                 found["accepted"] += 1
             else:

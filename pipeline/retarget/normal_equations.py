@@ -34,19 +34,14 @@ def _add_variables(blocks: VariableBlocks, system: BlockBanded, grad: np.ndarray
 
 
 def _add_pair(blocks: PairBlocks, system: BlockBanded, grad: np.ndarray) -> None:
-    """Both frames' Jacobians side by side, one batched product: its quadrants are the blocks
-    of frame t, of frame t+1 and their coupling."""
-    c = blocks.columns
-    width = c.stop - c.start
-    both = np.concatenate([blocks.first, blocks.second], axis=2)  # (T-1, R, 2c)
-    both_t = np.swapaxes(both, 1, 2)
-    products = both_t @ both
-    system.add_block(0, c, products[:, :width, :width])
-    system.add_block(0, c, products[:, width:, width:], start=1)
-    system.add_block(1, c, products[:, :width, width:])
-    g = (both_t @ blocks.residual.astype(both.dtype)[..., None])[..., 0]
-    grad[:-1, c] += g[:, :width]
-    grad[1:, c] += g[:, width:]
+    first, second, c = blocks.first, blocks.second, blocks.columns
+    ft, st = np.swapaxes(first, 1, 2), np.swapaxes(second, 1, 2)
+    r = blocks.residual.astype(first.dtype)[..., None]
+    system.add_block(0, c, ft @ first)
+    system.add_block(0, c, st @ second, start=1)
+    system.add_block(1, c, ft @ second)
+    grad[:-1, c] += (ft @ r)[..., 0]
+    grad[1:, c] += (st @ r)[..., 0]
 
 
 def _add_joint_rate(blocks: JointRateBlocks, system: BlockBanded, grad: np.ndarray, first_joint: int) -> None:
@@ -78,18 +73,14 @@ def _add_stencil(blocks: StencilBlocks, system: BlockBanded, grad: np.ndarray) -
 
 
 def _add_triple(blocks: TripleBlocks, system: BlockBanded, grad: np.ndarray) -> None:
-    """The three frames' Jacobians side by side, one batched product: its block ``(a, b)`` is
-    frame t+a's coupling with frame t+b."""
     frames, c = system.frames, blocks.columns
-    width = c.stop - c.start
-    joint = np.concatenate(blocks.jacobians, axis=2)  # (T-2, R, 3c)
-    joint_t = np.swapaxes(joint, 1, 2)
-    products = joint_t @ joint
-    g = (joint_t @ blocks.residual[..., None])[..., 0]
+    jac = blocks.jacobians
+    r = blocks.residual[..., None]
     for a in range(3):
-        grad[a:frames - 2 + a, c] += g[:, a * width:(a + 1) * width]
+        ja_t = np.swapaxes(jac[a], 1, 2)
+        grad[a:frames - 2 + a, c] += (ja_t @ r)[..., 0]
         for b in range(a, 3):
-            system.add_block(b - a, c, products[:, a * width:(a + 1) * width, b * width:(b + 1) * width], start=a)
+            system.add_block(b - a, c, ja_t @ jac[b], start=a)
 
 
 def cost(blocks: list[Blocks]) -> float:
