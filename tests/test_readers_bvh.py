@@ -56,6 +56,29 @@ def test_cmu_bvh_dialects_are_detected_and_read(motions_dir, options, name, dial
     check_plausible_human(m)
 
 
+def test_a_source_fps_replaces_the_frame_time_of_every_bvh(motions_dir, options):
+    """An exporter that wrote a wrong ``Frame Time``: the catalog's ``fps`` for a BVH source is
+    the files' rate. The same 120 Hz CMU clip read as 60 Hz lasts twice as long, at the same
+    poses: canonical frame k of the 60 Hz reading is source frame 2k, the 120 Hz reading's
+    canonical frame k/2 (even k; the resampling's low-pass differs, so the poses agree to
+    within millimetres, far less than the clip moves in half a second)."""
+    import dataclasses
+
+    from pipeline.readers.shards import read_settings
+
+    path = motions_dir / "cmu_bvh" / "131_01.bvh"
+    as_written = read_bvh_motion(path, "131_01", options)
+    as_60 = read_bvh_motion(path, "131_01", dataclasses.replace(options, fps=60.0))
+    assert (as_written.source_fps, as_60.source_fps) == (120.0, 60.0)
+    assert abs(as_60.num_frames - 2 * as_written.num_frames) <= 2
+    same = as_60.joints[: 2 * as_written.num_frames - 1 : 2]  # source frames 0, 4, 8, ... of both
+    count = min(len(same), as_written.num_frames)
+    gap = np.linalg.norm(same[:count] - as_written.joints[:count], axis=-1)
+    moved = np.linalg.norm(as_60.joints[15:] - as_60.joints[:-15], axis=-1)  # half a second at 30 fps
+    assert np.median(gap) < 0.001 and gap.max() < 0.01 < np.median(moved)
+    assert read_settings("my_mocap", {"reader": "bvh", "fps": 60}) == {"reader": "bvh", "fps": 60}
+
+
 def test_mixed_crlf_file_reads_like_lf(motions_dir, options, tmp_path):
     source = motions_dir / "cmu_bvh" / "12_01.bvh"
     assert b"\r\n" in source.read_bytes()
@@ -361,11 +384,3 @@ def test_a_joint_s_second_end_site_gets_a_name_of_its_own(tmp_path):
     head, frame = motion.positions[:, 3], motion.rotations[:, 3]
     assert np.allclose(motion.positions[:, 4], head + frame @ np.array([0.0, 2.0, 0.5]))
     assert np.allclose(motion.positions[:, 5], head + frame @ np.array([0.5, 0.0, 0.0]))
-
-
-def test_a_bvh_is_read_at_its_frame_time_not_the_source_s_fallback_rate(motions_dir, skeleton_maps):
-    """A source's ``fps`` is for files that store no rate: a BVH's Frame Time wins."""
-    path = motions_dir / "cmu_bvh" / "131_01.bvh"
-    fallback = read_bvh_motion(path, "131_01", ReadOptions(skeleton_maps=skeleton_maps, fps=30.0))
-    assert fallback.source_fps == 120.0
-    assert np.array_equal(fallback.joints, read_bvh_motion(path, "131_01", ReadOptions(skeleton_maps=skeleton_maps)).joints)

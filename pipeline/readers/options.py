@@ -16,7 +16,8 @@ class ReadOptions:
 
     * ``target_fps``: every clip is resampled to this rate (30 Hz, as in PHUMA).
     * ``min_fps`` / ``max_fps``: source rates outside this range are rejected as unsupported.
-    * ``fps``: the source rate when files do not store one (``None``: reader default).
+    * ``fps``: the source rate when files do not store one (``None``: reader default); for BVH,
+      whose files always store one (``Frame Time``), the rate that replaces it.
     * ``skeleton_map``: a map name, or ``"auto"`` to detect the dialect from joint names.
     * ``body_model``: name of the body model that poses SMPL-parameter files ("anny", "smplx"),
       ``body_model_dir``: folder of licensed model files (SMPL-X only).

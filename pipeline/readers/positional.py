@@ -59,14 +59,17 @@ def skeletal_to_motion(
 
 
 def read_bvh_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMotion:
-    """A BVH file at the rate of its ``Frame Time`` (a source's ``fps`` is for files that store
-    none); the dialect comes from ``options.skeleton_map`` ("auto": by joint names)."""
+    """A BVH file at the rate of its ``Frame Time``, or at ``options.fps`` when the source gives
+    one (every BVH stores a rate, so a source's ``fps`` replaces it: for exporters that write a
+    wrong ``Frame Time``); the dialect comes from ``options.skeleton_map`` ("auto": by joint
+    names)."""
     parsed = read_bvh(path)
     chosen = choose_skeleton_map(parsed.names, options.skeleton_maps, options.skeleton_map, "bvh",
                                  str(path))
     motion = parsed.motion(set(chosen.source_joints))
     names, positions = chosen.with_points(motion.names, motion.positions, motion.rotations, str(path))
-    return skeletal_to_motion(clip_id, str(path), names, positions, motion.fps, chosen, options)
+    fps = motion.fps if options.fps is None else options.fps
+    return skeletal_to_motion(clip_id, str(path), names, positions, fps, chosen, options)
 
 
 def read_amc_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMotion:

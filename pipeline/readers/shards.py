@@ -75,7 +75,7 @@ def _shards(items: list, size: int) -> list[list]:
 
 
 #: What a catalog entry's ``read`` may hold, by reader (``reader`` itself always).
-READ_KEYS = {"synthetic": (), "bvh": ("skeleton_map",), "asf_amc": ("skeleton_map", "fps"),
+READ_KEYS = {"synthetic": (), "bvh": ("skeleton_map", "fps"), "asf_amc": ("skeleton_map", "fps"),
              "joint_array": ("skeleton_map", "fps"), "smpl_params": ("fps", "up_axis")}
 
 
