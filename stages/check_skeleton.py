@@ -72,7 +72,8 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--map", default="auto", help="skeleton map name (default: chosen by joint names)")
     parser.add_argument("--reader", choices=sorted(r for r in READERS if r != "smpl_params"),
                         help="reader (default: from the file suffix)")
-    parser.add_argument("--fps", type=float, help="frame rate of files that do not store one; for BVH, the rate "
+    parser.add_argument("--fps", type=float, help="frame rate of files that do not store one; for BVH (also when "
+                                                    "a folder's BVH files are picked without --reader), the rate "
                                                     "that replaces the files' Frame Time")
     parser.add_argument("--out", type=Path, default=Path("skeleton_check"), help="folder for the pictures")
     parser.add_argument("overrides", nargs="*")

@@ -1,3 +1,4 @@
+import dataclasses
 import re
 
 import numpy as np
@@ -62,8 +63,6 @@ def test_a_source_fps_replaces_the_frame_time_of_every_bvh(motions_dir, options)
     poses: canonical frame k of the 60 Hz reading is source frame 2k, the 120 Hz reading's
     canonical frame k/2 (even k; the resampling's low-pass differs, so the poses agree to
     within millimetres, far less than the clip moves in half a second)."""
-    import dataclasses
-
     from pipeline.readers.shards import read_settings
 
     path = motions_dir / "cmu_bvh" / "131_01.bvh"
@@ -193,7 +192,9 @@ def test_a_clip_exported_into_another_dialect_reads_and_retargets_like_the_origi
     from pipeline.config import compose
 
     original = read_bvh_motion(motions_dir / "cmu_bvh" / "131_03.bvh", "131_03", options)
-    (back,) = reexported([original], options.skeleton_maps["cmu_daz"], tmp_path, options)
+    # a source rate in the options (a BVH source with a wrong Frame Time) is not the re-export's
+    (back,) = reexported([original], options.skeleton_maps["cmu_daz"], tmp_path, dataclasses.replace(options, fps=120.0))
+    assert back.source_fps == original.fps == 30.0
     written = read_bvh(tmp_path / "131_03.bvh")
     assert written.names[0] == "hip" and not any("toe" in n.lower() for n in written.names)
     assert choose_skeleton_map(written.names, options.skeleton_maps, "auto", "bvh", "x").name == "cmu_daz"

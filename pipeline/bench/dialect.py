@@ -80,10 +80,15 @@ def retarget_clips(motions, robot_name: str, cfg, source: str) -> dict[str, floa
 
 
 def reexported(motions, dialect, tmp: Path, options, lead_in_s: float = 0.5):
-    """The clips written in ``dialect`` and read back through it."""
+    """The clips written in ``dialect`` and read back through it, at the rate they were written
+    with (their ``Frame Time``: a source's ``fps`` in ``options``, which would replace it, is
+    dropped)."""
+    from dataclasses import replace
+
     from pipeline.export.bvh import write_bvh
     from pipeline.readers.positional import read_bvh_motion
 
+    options = replace(options, fps=None)
     out = []
     for motion in motions:
         path = write_bvh(motion, dialect, tmp / f"{motion.clip_id.replace('/', '__')}.bvh", lead_in_s=lead_in_s)

@@ -210,7 +210,7 @@ def check_frame_rate(joints: np.ndarray, fps: float) -> Finding:
     return Finding("frame_rate", "ok" if ok else "refuse", p99,
                    f"99% of joint speeds under {p99:.1f} m/s at {fps:g} fps" + (
                        "" if ok else ": too fast for a person, the frame rate is probably wrong (set fps in the "
-                                     "source's read options or the skeleton map)"))
+                                     "source's read options; for joint arrays also possible in their skeleton map)"))
 
 
 def lead_in_frames(joints: np.ndarray, fps: float) -> int:
