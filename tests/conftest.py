@@ -16,6 +16,13 @@ SHARED = Path(os.environ.get("PHUMA_SHARED", ROOT.parent / "shared")).resolve()
 MOTIONS = SHARED / "motions"
 
 
+def matched_targets(robot, points):
+    """The keypoint and bone targets (fields of ``pipeline.retarget.targets.Targets``) that robot
+    points (T, P, 3) match exactly."""
+    return {"keypoints": points[:, robot.keypoint_points],
+            "bones": points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]]}
+
+
 def pytest_report_header(config: pytest.Config) -> str:
     return f"shared data: {SHARED}"
 

@@ -14,6 +14,7 @@ from pipeline.retarget.targets import Targets
 from pipeline.retarget.trajectory import RobotTrajectory
 from pipeline.robots.config import RobotConfig
 from pipeline.robots.model import load_robot
+from tests.conftest import matched_targets
 
 
 def _too_fast(rt: Retargeter, frames: int = 60) -> tuple[Targets, RobotTrajectory]:
@@ -28,10 +29,8 @@ def _too_fast(rt: Retargeter, frames: int = 60) -> tuple[Targets, RobotTrajector
     pos = np.tile([0.0, 0.0, robot.config.default_root_height], (frames, 1))
     rot = np.tile(np.eye(3), (frames, 1, 1))
     points = kin.points(robot.configuration(pos, rot, joints))
-    bones = points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]]
     targets = Targets(fps=30.0, joints=np.zeros((frames, 22, 3)), foot_points=np.zeros((frames, 4, 22, 3)),
-                      contacts=np.zeros((frames, 4), bool), keypoints=points[:, robot.keypoint_points],
-                      bones=bones, root_rot=rot)
+                      contacts=np.zeros((frames, 4), bool), root_rot=rot, **matched_targets(robot, points))
     return targets, RobotTrajectory(pos, rot, np.tile(default, (frames, 1)))
 
 

@@ -16,6 +16,7 @@ from pipeline.retarget.targets import Targets
 from pipeline.robots.config import RobotConfig
 from pipeline.robots.model import load_robot
 from pipeline.rotations import rotvec_to_matrix
+from tests.conftest import matched_targets
 
 
 def _retargeter(name: str) -> Retargeter:
@@ -45,10 +46,8 @@ def _standing(rt: Retargeter) -> tuple[Targets, RobotTrajectory]:
     lift = points[:, robot.foot_points, 2].min()
     points[..., 2] -= lift  # soles on the ground
     pos[:, 2] -= lift
-    bones = points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]]
     targets = Targets(fps=30.0, joints=np.zeros((frames, 22, 3)), foot_points=np.zeros((frames, 4, 22, 3)),
-                      contacts=np.ones((frames, 4), bool), keypoints=points[:, robot.keypoint_points],
-                      bones=bones, root_rot=rot)
+                      contacts=np.ones((frames, 4), bool), root_rot=rot, **matched_targets(robot, points))
     return targets, RobotTrajectory(pos, rot, joints)
 
 
@@ -236,8 +235,7 @@ def test_joint_limits_hold_exactly(g1, standing):
     beyond[:, robot.joint_names.index("left_knee_joint")] = -0.6
     beyond[:, robot.joint_names.index("waist_pitch_joint")] = 0.9
     points = kin.points(robot.configuration(x0.root_pos, x0.root_rot, beyond))
-    bones = points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]]
-    demanding = dataclasses.replace(targets, keypoints=points[:, robot.keypoint_points], bones=bones)
+    demanding = dataclasses.replace(targets, **matched_targets(robot, points))
     free, _ = _solve(g1, demanding, g1.config.weights("sink"), x0)
     assert not np.all(free.joints >= robot.lower)
     held, _ = _solve(g1, demanding, g1.config.weights("physink"), x0)
@@ -268,8 +266,7 @@ def test_joints_that_move_no_point_are_left_out_of_the_solve_exactly(g1, h1_2):
     raised = x0.joints.copy()
     raised[:, shoulder] -= 0.5
     points = h1_2.kin.points(q(raised))
-    moved = dataclasses.replace(targets, keypoints=points[:, robot.keypoint_points],
-                                bones=points[:, robot.bone_points[:, 1]] - points[:, robot.bone_points[:, 0]])
+    moved = dataclasses.replace(targets, **matched_targets(robot, points))
     start = RobotTrajectory(x0.root_pos, x0.root_rot, twisted)
     x, _ = solve(Problem(robot, h1_2.kin, moved, weights, problem.settings), start)
     every = Problem(robot, h1_2.kin, moved, weights, problem.settings, free_joints=np.arange(robot.num_joints))

@@ -25,9 +25,9 @@ import argparse
 import cProfile
 import pstats
 import tempfile
-from pathlib import Path
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -113,8 +113,9 @@ def rejected_candidates() -> Iterator[dict[str, Any]]:
     the linearisation it was tried from) whose cost is not below the cost at that iterate is a
     rejected candidate: the returned dict counts them (``rejected``, and ``accepted`` for the
     others), sums, term by term, how much each term's cost rose or fell on them (``rises``),
-    and counts on how many each term's cost rose the most (``largest_rise``). Each linearisation and each rejected candidate costs one more evaluation of
-    the terms, so the times of a pass under it mean nothing."""
+    and counts on how many each term's cost rose the most (``largest_rise``). Each
+    linearisation and each rejected candidate costs one more evaluation of the terms, so the
+    times of a pass under it mean nothing."""
     from pipeline.retarget.physink import Problem
 
     found: dict[str, Any] = {"rejected": 0, "accepted": 0, "rises": {}, "largest_rise": {}}
