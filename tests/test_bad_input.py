@@ -240,3 +240,35 @@ def test_a_skeleton_map_that_cannot_be_retargeted_is_refused_with_the_fix(tmp_pa
     opts = dataclasses.replace(options, skeleton_map="cmu_3dsmax", skeleton_maps={**options.skeleton_maps, "cmu_3dsmax": broken})
     path = motions_dir / "cmu_bvh" / "131_01.bvh"
     _raises(lambda: read_bvh_motion(path, "131_01", opts), path, problem)
+
+
+def _frame_defects():
+    """(name, change of frame 11's bone lines (after its number line), the error it must give)."""
+    return [
+        ("a bone left out", lambda bones: bones[1:], "frame 11 does not list bone '{first}' \\(frame 12 does\\)"),
+        ("a bone twice", lambda bones: bones + bones[:1], "frame 11 lists bone '{first}' twice"),
+        ("a value short", lambda bones: [" ".join(bones[0].split()[:-1])] + bones[1:],
+         "frame 11: bone '{first}' has {short} values, its dofs take {full}"),
+    ]
+
+
+@pytest.mark.parametrize("shuffled", [False, True], ids=["file order", "shuffled"])
+@pytest.mark.parametrize("defect", _frame_defects(), ids=lambda d: d[0])
+def test_an_amc_frame_that_breaks_the_bone_lines_is_refused_naming_it(tmp_path, motions_dir, options, defect,
+                                                                      shuffled):
+    """Bones may come in any order within a frame, but each frame must list every bone of the
+    first frame once with its dofs' count of values: a real trial with frame 11 changed is
+    refused, naming the frame and the bone, whether its frames keep the file's bone order or not."""
+    from tests.test_readers_asf_amc import amc_frames, shuffled_amc
+
+    folder = motions_dir / "cmu_asfamc"
+    (tmp_path / "02.asf").write_bytes((folder / "02.asf").read_bytes())
+    text = (folder / "02_01.amc").read_text()
+    header, frames = amc_frames("\n".join(shuffled_amc(text)) if shuffled else text)
+    _, change, match = defect
+    first = frames[10][1].split()
+    frames[10] = frames[10][:1] + change(frames[10][1:])
+    path = tmp_path / "02_01.amc"
+    path.write_text("\n".join(header + [line for frame in frames for line in frame]) + "\n")
+    match = match.format(first=first[0], short=len(first) - 2, full=len(first) - 1)
+    _raises(lambda: read_amc_motion(path, "02_01", options), path, match)

@@ -100,3 +100,36 @@ def test_amc_values_wrapped_onto_a_second_line_read_as_the_original(motions_dir,
     skeleton = read_asf(folder / "02.asf")
     got, expected = read_amc(tmp_path / "02_01.amc", skeleton, 120.0), read_amc(folder / "02_01.amc", skeleton, 120.0)
     assert got.names == expected.names and np.array_equal(got.positions, expected.positions)
+
+
+def amc_frames(text: str) -> tuple[list[str], list[list[str]]]:
+    """An AMC's header lines and its frames, each a frame-number line and its bone lines."""
+    lines = text.splitlines()
+    starts = [k for k, line in enumerate(lines) if line.strip().isdigit()]
+    return lines[:starts[0]], [lines[a:b] for a, b in zip(starts, starts[1:] + [len(lines)])]
+
+
+def shuffled_amc(text: str, seed: int = 0) -> list[str]:
+    """The lines of an AMC whose frames list their bone lines in a random order, frame by frame."""
+    rng = np.random.default_rng(seed)
+    header, frames = amc_frames(text)
+    return header + [line for frame in frames
+                     for line in [frame[0]] + [frame[1:][k] for k in rng.permutation(len(frame) - 1)]]
+
+
+def test_amc_bones_in_any_order_read_as_the_original(motions_dir, tmp_path):
+    """Every frame of a real CMU trial with its bone lines shuffled (and the root's values wrapped
+    onto a second line): the same motion as the shared file, to the bit."""
+    folder = motions_dir / "cmu_asfamc"
+    original = (folder / "02_01.amc").read_text()
+    lines = []
+    for line in shuffled_amc(original):
+        tokens = line.split()
+        lines += [" ".join(tokens[:4]), " ".join(tokens[4:])] if tokens[:1] == ["root"] else [line]
+    _, frames = amc_frames("\n".join(lines))
+    assert len({tuple(ln.split()[0] for ln in frame[1:]) for frame in frames}) > len(frames) // 2
+    (tmp_path / "02_01.amc").write_text("\n".join(lines) + "\n")
+    skeleton = read_asf(folder / "02.asf")
+    got, expected = read_amc(tmp_path / "02_01.amc", skeleton, 120.0), read_amc(folder / "02_01.amc", skeleton, 120.0)
+    assert got.names == expected.names and np.array_equal(got.positions, expected.positions)
+    assert np.array_equal(got.rotations, expected.rotations)

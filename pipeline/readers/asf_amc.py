@@ -166,8 +166,10 @@ _ANGLE_UNIT = re.compile(r"(?mi)^[ \t]*:(degrees|radians)\b")
 
 def read_amc(path: str | Path, skeleton: AsfSkeleton, fps: float) -> SkeletalMotion:
     """Parse an AMC motion for ``skeleton`` and run forward kinematics (positions in metres,
-    the ASF's Y-up axes). Every frame must list the same bones in the same order as the first
-    (the motion is read as one grid of tokens: a frame number, then each bone's name and values)."""
+    the ASF's Y-up axes). Every frame lists each bone of the first frame once, with as many
+    values as the ASF gives it dofs, in any order. When every frame lists them in the first
+    frame's order, the motion is read as one grid of tokens (a frame number, then each bone's
+    name and values); otherwise line by line (:func:`_frames_by_bone`)."""
     path = str(path)
     text = _read_text(path)
     first = _FRAME_LINE.search(text)
@@ -181,40 +183,97 @@ def read_amc(path: str | Path, skeleton: AsfSkeleton, fps: float) -> SkeletalMot
     layout = _BONE_NAME.findall(text[first.end():second.start() if second else len(text)])
     if not layout:
         raise InputError(path, "AMC frames list no bones")
-    counts = []
-    for name in layout:
-        if name == "root":
-            counts.append(len(skeleton.root_order))
-        elif name in skeleton.bones:
-            counts.append(len(skeleton.bones[name].dofs))
-        else:
-            raise InputError(path, f"AMC names bone {name!r} that the ASF does not define")
-    tokens = text[first.start():].split()
-    per_frame = 1 + len(layout) + sum(counts)
-    if len(tokens) % per_frame:
-        raise InputError(path, f"{len(tokens)} tokens are not a whole number of frames of {per_frame} "
-                               f"(a frame number and the first frame's {len(layout)} bone lines): "
-                               "truncated file, or bone lines with the wrong number of values")
-    grid = np.array(tokens, dtype=object).reshape(-1, per_frame)
-    frames = grid.shape[0]
-    name_columns = 1 + np.cumsum([0] + [1 + c for c in counts[:-1]])
-    wrong = np.argwhere(grid[:, name_columns] != np.array(layout, dtype=object))
-    if wrong.size:
-        f, b = wrong[0]
-        raise InputError(path, f"frame {grid[f, 0]} (the file's frame {f + 1}): expected bone {layout[b]!r}, found "
-                               f"{grid[f, name_columns[b]]!r} (or a bone line before it with the wrong number of values)")
-    numeric = np.setdiff1d(np.arange(per_frame), name_columns)
+    counts = [_dof_count(skeleton, name, path) for name in layout]
+    read = _uniform_frames(text[first.start():].split(), layout, counts, path)
+    numbers, columns = read if read is not None else _frames_by_bone(text[first.start():], skeleton, path)
+    frames = len(numbers)
+    if not np.array_equal(numbers, np.arange(numbers[0], numbers[0] + frames)):
+        raise InputError(path, "AMC frame numbers are not consecutive")
+    return _forward_kinematics(skeleton, columns, frames, fps)
+
+
+def _dof_count(skeleton: AsfSkeleton, name: str, path: str) -> int:
+    """How many values a bone line of ``name`` holds."""
+    if name == "root":
+        return len(skeleton.root_order)
+    if name not in skeleton.bones:
+        raise InputError(path, f"AMC names bone {name!r} that the ASF does not define")
+    return len(skeleton.bones[name].dofs)
+
+
+def _numbers(rows: np.ndarray | list, path: str) -> np.ndarray:
     try:
-        data = grid[:, numeric].astype(np.float64)
+        return np.asarray(rows).astype(np.float64)
     except ValueError as exc:
         raise InputError(path, f"non-numeric AMC values ({exc})") from exc
-    if not np.array_equal(data[:, 0], np.arange(data[0, 0], data[0, 0] + frames)):
-        raise InputError(path, "AMC frame numbers are not consecutive")
+
+
+def _uniform_frames(tokens: list[str], layout: list[str], counts: list[int],
+                    path: str) -> tuple[np.ndarray, dict[str, np.ndarray]] | None:
+    """Frame numbers (F,) and each bone's values (F, dofs) when the tokens form a grid of frames
+    that each list the bones of ``layout`` in its order with ``counts`` values; ``None`` when
+    they do not."""
+    per_frame = 1 + len(layout) + sum(counts)
+    if len(tokens) % per_frame:
+        return None
+    grid = np.array(tokens, dtype=object).reshape(-1, per_frame)
+    name_columns = 1 + np.cumsum([0] + [1 + c for c in counts[:-1]])
+    if np.any(grid[:, name_columns] != np.array(layout, dtype=object)):
+        return None
+    data = _numbers(grid[:, np.setdiff1d(np.arange(per_frame), name_columns)], path)
     columns, offset = {}, 1
     for name, count in zip(layout, counts):
         columns[name] = data[:, offset:offset + count]
         offset += count
-    return _forward_kinematics(skeleton, columns, frames, fps)
+    return data[:, 0], columns
+
+
+def _frames_by_bone(text: str, skeleton: AsfSkeleton, path: str) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Frame numbers (F,) and each bone's values (F, dofs) of frames that list their bones in any
+    order, line by line from the first frame number: a line that starts with a number continues
+    the values of the bone before it, and a lone whole number once that bone has all its values
+    starts the next frame. Every frame must list each bone of the first frame once, with as many
+    values as its dofs; the error names the frame that does not."""
+    numbers: list[str] = []
+    rows: dict[str, list[list[str]]] = {}
+    listed: set[str] = set()
+    name, values, wanted = "", [], 0
+    for line in text.splitlines():
+        tokens = line.split()
+        if not tokens:
+            continue
+        if len(tokens) == 1 and tokens[0].isdigit() and len(values) >= wanted:
+            _check_values(name, values, wanted, numbers, path)
+            numbers.append(tokens[0])
+            listed, name, values, wanted = set(), "", [], 0
+        elif _BONE_NAME.match(tokens[0]):
+            _check_values(name, values, wanted, numbers, path)
+            name, values = tokens[0], tokens[1:]
+            if name in listed:
+                raise InputError(path, f"frame {numbers[-1]} lists bone {name!r} twice")
+            listed.add(name)
+            wanted = _dof_count(skeleton, name, path)
+            bone_rows = rows.setdefault(name, [])
+            if len(bone_rows) != len(numbers) - 1:  # a bone at most once a frame: an earlier frame lacks it
+                raise InputError(path, f"frame {numbers[len(bone_rows)]} does not list bone {name!r} "
+                                       f"(frame {numbers[-1]} does)")
+            bone_rows.append(values)
+        else:
+            values.extend(tokens)
+    _check_values(name, values, wanted, numbers, path)
+    for bone, bone_rows in rows.items():
+        if len(bone_rows) < len(numbers):
+            missing = numbers[len(bone_rows)]
+            last = " (the last frame: truncated file?)" if missing == numbers[-1] else ""
+            raise InputError(path, f"frame {missing}{last} does not list bone {bone!r}")
+    return _numbers(numbers, path), {bone: _numbers(bone_rows, path) for bone, bone_rows in rows.items()}
+
+
+def _check_values(name: str, values: list[str], wanted: int, numbers: list[str], path: str) -> None:
+    """Refuse a bone line of ``name`` that did not get the ``wanted`` values of its dofs."""
+    if name and len(values) != wanted:
+        raise InputError(path, f"frame {numbers[-1]}: bone {name!r} has {len(values)} values, its dofs "
+                               f"take {wanted} (truncated file, or a bone line with the wrong number of values)")
 
 
 def _forward_kinematics(skeleton: AsfSkeleton, columns: dict[str, np.ndarray], frames: int,
