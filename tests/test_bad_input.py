@@ -64,9 +64,30 @@ def test_bvh_structure_errors_name_the_line(tmp_path, options, bvh_text):
     path = tmp_path / "odd.bvh"
     path.write_text(bvh_text.replace("CHANNELS 6", "CHANNELS six", 1))
     _raises(lambda: read_bvh_motion(path, "odd", options), path, "line 5: malformed CHANNELS six")
-    first, second = [line.split()[1] for line in bvh_text.splitlines() if line.split()[:1] == ["JOINT"]][:2]
-    path.write_text(bvh_text.replace(f"JOINT {second}", f"JOINT {first}", 1))
-    _raises(lambda: read_bvh_motion(path, "odd", options), path, rf"line \d+: joint name '{first}' appears twice")
+    path.write_text(bvh_text.replace("JOINT RightHip", "JOINT LeftHip", 1))  # a joint the map uses, twice
+    lines = [k + 1 for k, line in enumerate(path.read_text().splitlines()) if line.split() == ["JOINT", "LeftHip"]]
+    shared = rf"'LeftHip' \(lines {lines[0]} and {lines[1]}\)"
+    _raises(lambda: read_bvh_motion(path, "odd", options), path, rf"several joints share the names {shared}")
+    named = ReadOptions(skeleton_maps=options.skeleton_maps, skeleton_map="cmu_3dsmax")
+    _raises(lambda: read_bvh_motion(path, "odd", named), path,
+            rf"skeleton map 'cmu_3dsmax' uses joint names that several joints of the file share: {shared}")
+
+
+def test_bvh_joint_names_shared_by_joints_no_map_uses_read_as_the_original(tmp_path, options, motions_dir,
+                                                                            bvh_text):
+    """The right hand's finger and thumb joints named as the left hand's (a mirrored copy an
+    exporter did not rename): the map uses neither, so the file reads as the original; the
+    shared names are recorded with the lines that define them."""
+    from pipeline.readers.bvh import read_bvh
+
+    path = tmp_path / "131_01.bvh"
+    path.write_text(bvh_text.replace("JOINT RFingers", "JOINT LFingers").replace("JOINT RThumb", "JOINT LThumb"))
+    parsed = read_bvh(path)
+    assert sorted(parsed.ambiguous) == ["LFingers", "LThumb"] and all(len(v) == 2 for v in parsed.ambiguous.values())
+    assert len(set(parsed.names)) == len(parsed.names)
+    got = read_bvh_motion(path, "131_01", options)
+    expected = read_bvh_motion(motions_dir / "cmu_bvh" / "131_01.bvh", "131_01", options)
+    assert np.array_equal(got.joints, expected.joints)
 
 
 def test_a_byte_order_mark_and_blank_lines_do_not_change_a_bvh(tmp_path, options, motions_dir, bvh_text):

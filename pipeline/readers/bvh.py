@@ -3,13 +3,16 @@
 Handles LF, CRLF and mixed line endings, any per-joint channel order, position channels on any
 joint (they replace the joint's OFFSET, as in LAFAN1 files), End Sites (named ``<joint>_end``,
 a joint's second one ``<joint>_end1``), a UTF-8 byte-order mark and blank lines around the
-headers; a joint name used twice is refused. Positions are returned in the file's own units and axes; the skeleton map
-(:mod:`pipeline.readers.skeleton_map`) supplies scale and up axis.
+headers. A joint name used by several joints is kept apart per joint (``<name> (line <n>)``, the
+line that defines it) and recorded in :attr:`BvhFile.ambiguous`: a skeleton map that uses the
+name is refused, one that does not reads the file. Positions are returned in the file's own units
+and axes; the skeleton map (:mod:`pipeline.readers.skeleton_map`) supplies scale and up axis.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import Counter
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -39,11 +42,14 @@ class SkeletalMotion:
 
 @dataclass(frozen=True)
 class BvhFile:
-    """A parsed BVH file: its joints (End Sites included), channel values (T, C) and rate."""
+    """A parsed BVH file: its joints (End Sites included), channel values (T, C) and rate, and
+    the joint names that several joints use, with the lines that define them (those joints are
+    named ``<name> (line <n>)``)."""
 
     joints: list[BvhJoint]
     data: np.ndarray
     fps: float
+    ambiguous: dict[str, tuple[int, ...]] = field(default_factory=dict)
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -70,15 +76,17 @@ class BvhFile:
 _CHANNELS = {"xposition", "yposition", "zposition", "xrotation", "yrotation", "zrotation"}
 
 
-def _parse_hierarchy(lines: list[str], path: str) -> tuple[list[BvhJoint], int]:
+def _parse_hierarchy(lines: list[str], path: str) -> tuple[list[BvhJoint], int, dict[str, tuple[int, ...]]]:
+    """The joints, the index of the line after ``MOTION`` and the joint names used more than once
+    (with the lines defining them)."""
     joints: list[BvhJoint] = []
+    defined_at: list[int] = []  # the line (1-based) of each joint's ROOT, JOINT or End Site
     stack: list[int] = []
-    pending: tuple[str, int] | None = None
+    pending: tuple[str, int, int] | None = None  # name, parent, line of the joint whose '{' comes next
     i = next((k for k, line in enumerate(lines) if line.strip()), len(lines))
     if i == len(lines) or lines[i].strip().upper() != "HIERARCHY":
         raise InputError(path, "not a BVH file: its first line is not 'HIERARCHY'")
     i += 1
-    seen: set[str] = set()  # the joints' names so far (End Sites are named at the end)
     while i < len(lines):
         tokens = lines[i].split()
         i += 1
@@ -88,17 +96,14 @@ def _parse_hierarchy(lines: list[str], path: str) -> tuple[list[BvhJoint], int]:
         if key in ("ROOT", "JOINT"):
             if len(tokens) < 2:
                 raise InputError(path, f"line {i}: {key} without a name")
-            pending = (" ".join(tokens[1:]), stack[-1] if stack else -1)
+            pending = (" ".join(tokens[1:]), stack[-1] if stack else -1, i)
         elif key == "END":
-            pending = ("", stack[-1] if stack else -1)
+            pending = ("", stack[-1] if stack else -1, i)
         elif key == "{":
             if pending is None:
                 raise InputError(path, f"line {i}: '{{' without a joint")
-            if pending[0] in seen:
-                raise InputError(path, f"line {i}: joint name {pending[0]!r} appears twice")
-            if pending[0]:
-                seen.add(pending[0])
             joints.append(BvhJoint(pending[0], pending[1], np.zeros(3), ()))
+            defined_at.append(pending[2])
             stack.append(len(joints) - 1)
             pending = None
         elif key == "}":
@@ -125,10 +130,23 @@ def _parse_hierarchy(lines: list[str], path: str) -> tuple[list[BvhJoint], int]:
         elif key == "MOTION":
             if stack:
                 raise InputError(path, "unbalanced braces before MOTION")
-            return _name_end_sites(joints, seen), i
+            joints, ambiguous = _separate_shared_names(joints, defined_at)
+            return joints, i, ambiguous
         else:
             raise InputError(path, f"line {i}: unexpected token {tokens[0]!r} in HIERARCHY")
     raise InputError(path, "no MOTION section (file truncated?)")
+
+
+def _separate_shared_names(joints: list[BvhJoint], defined_at: list[int]
+                           ) -> tuple[list[BvhJoint], dict[str, tuple[int, ...]]]:
+    """The joints with each name that several joints use replaced by ``<name> (line <n>)`` (the
+    line that defines the joint), and those names with their lines; then the End Sites named."""
+    uses = Counter(j.name for j in joints if j.name)
+    ambiguous = {name: tuple(line for j, line in zip(joints, defined_at) if j.name == name)
+                 for name, count in uses.items() if count > 1}
+    separated = [BvhJoint(f"{j.name} (line {line})", j.parent, j.offset, j.channels) if j.name in ambiguous else j
+                 for j, line in zip(joints, defined_at)]
+    return _name_end_sites(separated, {j.name for j in separated if j.name}), ambiguous
 
 
 def _name_end_sites(joints: list[BvhJoint], names: set[str]) -> list[BvhJoint]:
@@ -181,7 +199,7 @@ def read_bvh(path: str | Path) -> BvhFile:
     except UnicodeDecodeError as exc:
         raise InputError(path, f"not a text file ({exc.reason})") from exc
     lines = text.splitlines()
-    joints, i = _parse_hierarchy(lines, path)
+    joints, i, ambiguous = _parse_hierarchy(lines, path)
     if not joints:
         raise InputError(path, "no joints in HIERARCHY")
     header = []  # the indices of the first two lines after MOTION that are not blank
@@ -206,7 +224,7 @@ def read_bvh(path: str | Path) -> BvhFile:
         found = values.size / channels
         raise InputError(path, f"motion data holds {found:g} frames of {channels} channels, header "
                                f"says {frames} (truncated or malformed file)")
-    return BvhFile(joints, values.reshape(frames, channels), rate)
+    return BvhFile(joints, values.reshape(frames, channels), rate, ambiguous)
 
 
 def _parse_numbers(lines: list[str], path: str) -> np.ndarray:

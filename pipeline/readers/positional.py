@@ -65,7 +65,7 @@ def read_bvh_motion(path: Path, clip_id: str, options: ReadOptions) -> HumanMoti
     names)."""
     parsed = read_bvh(path)
     chosen = choose_skeleton_map(parsed.names, options.skeleton_maps, options.skeleton_map, "bvh",
-                                 str(path))
+                                 str(path), parsed.ambiguous)
     motion = parsed.motion(set(chosen.source_joints))
     names, positions = chosen.with_points(motion.names, motion.positions, motion.rotations, str(path))
     fps = motion.fps if options.fps is None else options.fps

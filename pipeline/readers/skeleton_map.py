@@ -30,7 +30,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import yaml
@@ -303,16 +303,24 @@ def load_skeleton_maps(directories: Sequence[str | Path]) -> dict[str, SkeletonM
 
 
 def choose_skeleton_map(
-    names: Sequence[str], maps: dict[str, SkeletonMap], requested: str, file_format: str, path: str
+    names: Sequence[str], maps: dict[str, SkeletonMap], requested: str, file_format: str, path: str,
+    ambiguous: Mapping[str, Sequence[int]] | None = None,
 ) -> SkeletonMap:
     """The map named ``requested``, or with ``"auto"`` the first (by name) map of this
-    ``file_format`` whose ``match`` and used joints all occur in ``names``. Raises
-    :class:`InputError` listing the joints otherwise."""
+    ``file_format`` whose ``match`` and used joints all occur in ``names``. ``ambiguous``: the
+    joint names that several joints of the file use, with the lines that define them; a map
+    that uses one cannot tell which joint it means. Raises :class:`InputError` listing the
+    joints otherwise."""
     present = set(names)
+    shared = dict(ambiguous or {})
     if requested != "auto":
         if requested not in maps:
             raise InputError(path, f"unknown skeleton map {requested!r}; known: {sorted(maps)}")
         chosen = maps[requested]
+        used = sorted((set(chosen.source_joints) | set(chosen.match)) & set(shared))
+        if used:
+            raise InputError(path, f"skeleton map {chosen.name!r} uses joint names that several joints of "
+                                   f"the file share: {_lines_of(shared, used)}; rename them in the file")
         absent = sorted(set(chosen.source_joints) - present)
         if absent:
             raise InputError(path, f"joints {absent} required by skeleton map {chosen.name!r} are "
@@ -322,5 +330,15 @@ def choose_skeleton_map(
     for candidate in candidates:
         if set(candidate.match) <= present and set(candidate.source_joints) <= present:
             return candidate
+    blocked = sorted(name for name in shared if any(name in set(c.match) | set(c.source_joints) for c in candidates))
+    fix = (f"several joints share the names {_lines_of(shared, blocked)}, which the maps use: rename them in "
+           "the file" if blocked else "add a YAML map (see conf/skeletons/)")
     raise InputError(path, f"unknown joint names {sorted(present)}: no {file_format} "
-                           f"skeleton map in {[c.name for c in candidates]} matches; add a YAML map (see conf/skeletons/)")
+                           f"skeleton map in {[c.name for c in candidates]} matches; {fix}")
+
+
+def _lines_of(shared: Mapping[str, Sequence[int]], names: Sequence[str]) -> str:
+    """``'Hips' (lines 3 and 12), ...``: shared joint names with the lines defining them."""
+    def lines(numbers: Sequence[int]) -> str:
+        return ", ".join(map(str, numbers[:-1])) + f" and {numbers[-1]}"
+    return ", ".join(f"{name!r} (lines {lines(shared[name])})" for name in names)
