@@ -64,13 +64,20 @@ def test_bvh_structure_errors_name_the_line(tmp_path, options, bvh_text):
     path = tmp_path / "odd.bvh"
     path.write_text(bvh_text.replace("CHANNELS 6", "CHANNELS six", 1))
     _raises(lambda: read_bvh_motion(path, "odd", options), path, "line 5: malformed CHANNELS six")
-    path.write_text(bvh_text.replace("JOINT RightHip", "JOINT LeftHip", 1))  # a joint the map uses, twice
-    lines = [k + 1 for k, line in enumerate(path.read_text().splitlines()) if line.split() == ["JOINT", "LeftHip"]]
-    shared = rf"'LeftHip' \(lines {lines[0]} and {lines[1]}\)"
-    _raises(lambda: read_bvh_motion(path, "odd", options), path, rf"several joints share the names {shared}")
     named = ReadOptions(skeleton_maps=options.skeleton_maps, skeleton_map="cmu_3dsmax")
-    _raises(lambda: read_bvh_motion(path, "odd", named), path,
-            rf"skeleton map 'cmu_3dsmax' uses joint names that several joints of the file share: {shared}")
+    for old, new, auto in [
+        ("lowerneck", "Neck", "matches; several joints share the names {shared}, which the maps use: rename them "
+                              "in the file"),  # Neck twice: the map would match but for it
+        ("RightHip", "LeftHip", "matches; add a YAML map \\(see conf/skeletons/\\); several joints share the names "
+                                "{shared}, which the maps use$"),  # and no RightHip: no map would match
+    ]:
+        path.write_text(bvh_text.replace(f"JOINT {old}", f"JOINT {new}", 1))
+        lines = [k + 1 for k, line in enumerate(path.read_text().splitlines()) if line.split() == ["JOINT", new]]
+        shared = rf"'{new}' \(lines {lines[0]} and {lines[1]}\)"
+        assert len(lines) == 2
+        _raises(lambda: read_bvh_motion(path, "odd", options), path, auto.format(shared=shared))
+        _raises(lambda: read_bvh_motion(path, "odd", named), path,
+                rf"skeleton map 'cmu_3dsmax' uses joint names that several joints of the file share: {shared}")
 
 
 def test_bvh_joint_names_shared_by_joints_no_map_uses_read_as_the_original(tmp_path, options, motions_dir,
@@ -83,8 +90,11 @@ def test_bvh_joint_names_shared_by_joints_no_map_uses_read_as_the_original(tmp_p
     path = tmp_path / "131_01.bvh"
     path.write_text(bvh_text.replace("JOINT RFingers", "JOINT LFingers").replace("JOINT RThumb", "JOINT LThumb"))
     parsed = read_bvh(path)
-    assert sorted(parsed.ambiguous) == ["LFingers", "LThumb"] and all(len(v) == 2 for v in parsed.ambiguous.values())
-    assert len(set(parsed.names)) == len(parsed.names)
+    lines = {name: tuple(k + 1 for k, line in enumerate(path.read_text().splitlines()) if line.split() == ["JOINT", name])
+             for name in ("LFingers", "LThumb")}
+    assert parsed.ambiguous == lines and all(len(v) == 2 for v in lines.values())
+    assert {f"{name} (line {n})" for name, found in lines.items() for n in found} <= set(parsed.names)
+    assert len(set(parsed.names)) == len(parsed.names) and not {"LFingers", "LThumb"} & set(parsed.names)
     got = read_bvh_motion(path, "131_01", options)
     expected = read_bvh_motion(motions_dir / "cmu_bvh" / "131_01.bvh", "131_01", options)
     assert np.array_equal(got.joints, expected.joints)
@@ -264,12 +274,25 @@ def test_a_skeleton_map_that_cannot_be_retargeted_is_refused_with_the_fix(tmp_pa
 
 
 def _frame_defects():
-    """(name, change of frame 11's bone lines (after its number line), the error it must give)."""
+    """(name, change of frame 11's bone lines (after its number line), the error it must give:
+    ``{first}``/``{last}`` the first/last bone frame 11 lists, ``{next}`` the first of frame 12)."""
+    def short(line: str) -> str:
+        return " ".join(line.split()[:-1])
+
     return [
         ("a bone left out", lambda bones: bones[1:], "frame 11 does not list bone '{first}' \\(frame 12 does\\)"),
         ("a bone twice", lambda bones: bones + bones[:1], "frame 11 lists bone '{first}' twice"),
-        ("a value short", lambda bones: [" ".join(bones[0].split()[:-1])] + bones[1:],
-         "frame 11: bone '{first}' has {short} values, its dofs take {full}"),
+        ("a value short", lambda bones: [short(bones[0])] + bones[1:],
+         "frame 11: bone '{first}' has {first_short} values?, its dofs take {first_full}"),
+        ("the last bone a value short", lambda bones: bones[:-1] + [short(bones[-1])],
+         "frame 11 lists bone '{next}' twice \\(or a bone line before it is short of values\\)"),
+        ("values before any bone", lambda bones: ["0.5 0.25"] + bones,
+         "frame 11: values '0.5 0.25' before any bone name"),
+        ("a value alone after the last bone", lambda bones: bones + ["5"],
+         "AMC frame numbers are not consecutive: frame 5 follows frame 11 \\(or a value stands alone on a line "
+         "after the bone '{last}' has its {last_full}\\)"),
+        ("a bone only frame 11 lists", lambda bones: bones + ["lhipjoint"],
+         "frame 1 does not list bone 'lhipjoint' \\(frame 11 does\\)"),
     ]
 
 
@@ -278,8 +301,9 @@ def _frame_defects():
 def test_an_amc_frame_that_breaks_the_bone_lines_is_refused_naming_it(tmp_path, motions_dir, options, defect,
                                                                       shuffled):
     """Bones may come in any order within a frame, but each frame must list every bone of the
-    first frame once with its dofs' count of values: a real trial with frame 11 changed is
-    refused, naming the frame and the bone, whether its frames keep the file's bone order or not."""
+    first frame once with its dofs' count of values, and nothing else: a real trial with frame 11
+    changed is refused, naming the frame and the bone, whether its frames keep the file's bone
+    order or not."""
     from tests.test_readers_asf_amc import amc_frames, shuffled_amc
 
     folder = motions_dir / "cmu_asfamc"
@@ -287,9 +311,21 @@ def test_an_amc_frame_that_breaks_the_bone_lines_is_refused_naming_it(tmp_path, 
     text = (folder / "02_01.amc").read_text()
     header, frames = amc_frames("\n".join(shuffled_amc(text)) if shuffled else text)
     _, change, match = defect
-    first = frames[10][1].split()
+    first, last = frames[10][1].split(), frames[10][-1].split()
     frames[10] = frames[10][:1] + change(frames[10][1:])
     path = tmp_path / "02_01.amc"
     path.write_text("\n".join(header + [line for frame in frames for line in frame]) + "\n")
-    match = match.format(first=first[0], short=len(first) - 2, full=len(first) - 1)
+    match = match.format(first=first[0], first_short=len(first) - 2, first_full=len(first) - 1, last=last[0],
+                         last_full=len(last) - 1, next=frames[11][1].split()[0])
     _raises(lambda: read_amc_motion(path, "02_01", options), path, match)
+
+
+def test_an_amc_whose_frames_all_list_a_bone_twice_is_refused(tmp_path, motions_dir, options):
+    """Every frame listing a bone twice (in the same order: the one-grid read): refused, not read
+    with the second line's values."""
+    folder = motions_dir / "cmu_asfamc"
+    (tmp_path / "02.asf").write_bytes((folder / "02.asf").read_bytes())
+    lines = (folder / "02_01.amc").read_text().splitlines()
+    path = tmp_path / "02_01.amc"
+    path.write_text("\n".join(line for ln in lines for line in ([ln, ln] if ln.startswith("lfemur ") else [ln])))
+    _raises(lambda: read_amc_motion(path, "02_01", options), path, "frame 1 lists bone 'lfemur' twice")

@@ -183,6 +183,9 @@ def read_amc(path: str | Path, skeleton: AsfSkeleton, fps: float) -> SkeletalMot
     layout = _BONE_NAME.findall(text[first.end():second.start() if second else len(text)])
     if not layout:
         raise InputError(path, "AMC frames list no bones")
+    twice = sorted({name for name in layout if layout.count(name) > 1})
+    if twice:
+        raise InputError(path, f"frame {text[first.start():first.end()].strip()} lists bone {twice[0]!r} twice")
     counts = [_dof_count(skeleton, name, path) for name in layout]
     read = _uniform_frames(text[first.start():].split(), layout, counts, path)
     numbers, columns = read if read is not None else _frames_by_bone(text[first.start():], skeleton, path)
@@ -232,9 +235,10 @@ def _frames_by_bone(text: str, skeleton: AsfSkeleton, path: str) -> tuple[np.nda
     """Frame numbers (F,) and each bone's values (F, dofs) of frames that list their bones in any
     order, line by line from the first frame number: a line that starts with a number continues
     the values of the bone before it, and a lone whole number once that bone has all its values
-    starts the next frame. Every frame must list each bone of the first frame once, with as many
-    values as its dofs; the error names the frame that does not."""
-    numbers: list[str] = []
+    starts the next frame (it must be the one after the last). Every frame must list each bone of
+    the first frame once, with as many values as its dofs; the error names the frame that does
+    not."""
+    frame_numbers: list[str] = []
     rows: dict[str, list[list[str]]] = {}
     listed: set[str] = set()
     name, values, wanted = "", [], 0
@@ -243,37 +247,47 @@ def _frames_by_bone(text: str, skeleton: AsfSkeleton, path: str) -> tuple[np.nda
         if not tokens:
             continue
         if len(tokens) == 1 and tokens[0].isdigit() and len(values) >= wanted:
-            _check_values(name, values, wanted, numbers, path)
-            numbers.append(tokens[0])
+            _check_values(name, values, wanted, frame_numbers, path)
+            if frame_numbers and not listed:
+                raise InputError(path, f"frame {frame_numbers[-1]} lists no bones")
+            if frame_numbers and int(tokens[0]) != int(frame_numbers[-1]) + 1:
+                raise InputError(path, f"AMC frame numbers are not consecutive: frame {tokens[0]} follows frame "
+                                       f"{frame_numbers[-1]} (or a value stands alone on a line after the bone "
+                                       f"{name!r} has its {wanted})")
+            frame_numbers.append(tokens[0])
             listed, name, values, wanted = set(), "", [], 0
         elif _BONE_NAME.match(tokens[0]):
-            _check_values(name, values, wanted, numbers, path)
+            _check_values(name, values, wanted, frame_numbers, path)
             name, values = tokens[0], tokens[1:]
             if name in listed:
-                raise InputError(path, f"frame {numbers[-1]} lists bone {name!r} twice")
+                raise InputError(path, f"frame {frame_numbers[-1]} lists bone {name!r} twice (or a bone line "
+                                       "before it is short of values)")
             listed.add(name)
             wanted = _dof_count(skeleton, name, path)
             bone_rows = rows.setdefault(name, [])
-            if len(bone_rows) != len(numbers) - 1:  # a bone at most once a frame: an earlier frame lacks it
-                raise InputError(path, f"frame {numbers[len(bone_rows)]} does not list bone {name!r} "
-                                       f"(frame {numbers[-1]} does)")
+            if len(bone_rows) != len(frame_numbers) - 1:  # a bone at most once a frame: an earlier frame lacks it
+                raise InputError(path, f"frame {frame_numbers[len(bone_rows)]} does not list bone {name!r} "
+                                       f"(frame {frame_numbers[-1]} does)")
             bone_rows.append(values)
+        elif not name:
+            raise InputError(path, f"frame {frame_numbers[-1]}: values {' '.join(tokens)!r} before any bone name")
         else:
             values.extend(tokens)
-    _check_values(name, values, wanted, numbers, path)
+    _check_values(name, values, wanted, frame_numbers, path)
     for bone, bone_rows in rows.items():
-        if len(bone_rows) < len(numbers):
-            missing = numbers[len(bone_rows)]
-            last = " (the last frame: truncated file?)" if missing == numbers[-1] else ""
+        if len(bone_rows) < len(frame_numbers):
+            missing = frame_numbers[len(bone_rows)]
+            last = " (the last frame: truncated file?)" if missing == frame_numbers[-1] else ""
             raise InputError(path, f"frame {missing}{last} does not list bone {bone!r}")
-    return _numbers(numbers, path), {bone: _numbers(bone_rows, path) for bone, bone_rows in rows.items()}
+    return _numbers(frame_numbers, path), {bone: _numbers(bone_rows, path) for bone, bone_rows in rows.items()}
 
 
-def _check_values(name: str, values: list[str], wanted: int, numbers: list[str], path: str) -> None:
+def _check_values(name: str, values: list[str], wanted: int, frame_numbers: list[str], path: str) -> None:
     """Refuse a bone line of ``name`` that did not get the ``wanted`` values of its dofs."""
     if name and len(values) != wanted:
-        raise InputError(path, f"frame {numbers[-1]}: bone {name!r} has {len(values)} values, its dofs "
-                               f"take {wanted} (truncated file, or a bone line with the wrong number of values)")
+        raise InputError(path, f"frame {frame_numbers[-1]}: bone {name!r} has {len(values)} value"
+                               f"{'' if len(values) == 1 else 's'}, its dofs take {wanted} (truncated file, "
+                               "or a bone line with the wrong number of values)")
 
 
 def _forward_kinematics(skeleton: AsfSkeleton, columns: dict[str, np.ndarray], frames: int,

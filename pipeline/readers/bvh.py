@@ -130,23 +130,28 @@ def _parse_hierarchy(lines: list[str], path: str) -> tuple[list[BvhJoint], int, 
         elif key == "MOTION":
             if stack:
                 raise InputError(path, "unbalanced braces before MOTION")
-            joints, ambiguous = _separate_shared_names(joints, defined_at)
+            joints, ambiguous = _separate_shared_names(joints, defined_at, path)
             return joints, i, ambiguous
         else:
             raise InputError(path, f"line {i}: unexpected token {tokens[0]!r} in HIERARCHY")
     raise InputError(path, "no MOTION section (file truncated?)")
 
 
-def _separate_shared_names(joints: list[BvhJoint], defined_at: list[int]
+def _separate_shared_names(joints: list[BvhJoint], defined_at: list[int], path: str
                            ) -> tuple[list[BvhJoint], dict[str, tuple[int, ...]]]:
     """The joints with each name that several joints use replaced by ``<name> (line <n>)`` (the
-    line that defines the joint), and those names with their lines; then the End Sites named."""
+    line that defines the joint), and those names with their lines; then the End Sites named.
+    Refuses a file where such a name is already another joint's."""
     uses = Counter(j.name for j in joints if j.name)
     ambiguous = {name: tuple(line for j, line in zip(joints, defined_at) if j.name == name)
                  for name, count in uses.items() if count > 1}
     separated = [BvhJoint(f"{j.name} (line {line})", j.parent, j.offset, j.channels) if j.name in ambiguous else j
                  for j, line in zip(joints, defined_at)]
-    return _name_end_sites(separated, {j.name for j in separated if j.name}), ambiguous
+    named = {j.name for j in separated if j.name}
+    if len(named) < sum(1 for j in separated if j.name):
+        raise InputError(path, f"several joints share the names {sorted(ambiguous)}, and naming them apart as "
+                               "'<name> (line <n>)' repeats another joint's name: rename them in the file")
+    return _name_end_sites(separated, named), ambiguous
 
 
 def _name_end_sites(joints: list[BvhJoint], names: set[str]) -> list[BvhJoint]:

@@ -330,9 +330,17 @@ def choose_skeleton_map(
     for candidate in candidates:
         if set(candidate.match) <= present and set(candidate.source_joints) <= present:
             return candidate
-    blocked = sorted(name for name in shared if any(name in set(c.match) | set(c.source_joints) for c in candidates))
-    fix = (f"several joints share the names {_lines_of(shared, blocked)}, which the maps use: rename them in "
-           "the file" if blocked else "add a YAML map (see conf/skeletons/)")
+
+    def shared_used(maps: list[SkeletonMap]) -> list[str]:
+        return sorted({name for c in maps for name in shared if name in set(c.match) | set(c.source_joints)})
+
+    alone = shared_used([c for c in candidates if set(c.match) | set(c.source_joints) <= present | set(shared)])
+    used = shared_used(candidates)
+    if alone:  # a map would match but for the shared names
+        fix = f"several joints share the names {_lines_of(shared, alone)}, which the maps use: rename them in the file"
+    else:
+        fix = "add a YAML map (see conf/skeletons/)" + (
+            f"; several joints share the names {_lines_of(shared, used)}, which the maps use" if used else "")
     raise InputError(path, f"unknown joint names {sorted(present)}: no {file_format} "
                            f"skeleton map in {[c.name for c in candidates]} matches; {fix}")
 
