@@ -95,6 +95,9 @@ def test_bvh_joint_names_shared_by_joints_no_map_uses_read_as_the_original(tmp_p
     assert parsed.ambiguous == lines and all(len(v) == 2 for v in lines.values())
     assert {f"{name} (line {n})" for name, found in lines.items() for n in found} <= set(parsed.names)
     assert len(set(parsed.names)) == len(parsed.names) and not {"LFingers", "LThumb"} & set(parsed.names)
+    clash = tmp_path / "clash.bvh"  # another joint already holds a name the shared ones would get
+    clash.write_text(path.read_text().replace("JOINT lhand", f"JOINT LFingers (line {lines['LFingers'][1]})"))
+    _raises(lambda: read_bvh_motion(clash, "clash", options), clash, "repeats another joint's name")
     got = read_bvh_motion(path, "131_01", options)
     expected = read_bvh_motion(motions_dir / "cmu_bvh" / "131_01.bvh", "131_01", options)
     assert np.array_equal(got.joints, expected.joints)
@@ -290,7 +293,8 @@ def _frame_defects():
          "frame 11: values '0.5 0.25' before any bone name"),
         ("a value alone after the last bone", lambda bones: bones + ["5"],
          "AMC frame numbers are not consecutive: frame 5 follows frame 11 \\(or a value stands alone on a line "
-         "after the bone '{last}' has its {last_full}\\)"),
+         "after the bone '{last}' has its {last_full} values?\\)"),
+        ("no bones", lambda bones: [], "frame 11 lists no bones"),
         ("a bone only frame 11 lists", lambda bones: bones + ["lhipjoint"],
          "frame 1 does not list bone 'lhipjoint' \\(frame 11 does\\)"),
     ]

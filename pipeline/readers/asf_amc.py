@@ -246,14 +246,15 @@ def _frames_by_bone(text: str, skeleton: AsfSkeleton, path: str) -> tuple[np.nda
         tokens = line.split()
         if not tokens:
             continue
-        if len(tokens) == 1 and tokens[0].isdigit() and len(values) >= wanted:
+        if len(tokens) == 1 and tokens[0].isdecimal() and len(values) >= wanted:
             _check_values(name, values, wanted, frame_numbers, path)
             if frame_numbers and not listed:
-                raise InputError(path, f"frame {frame_numbers[-1]} lists no bones")
+                raise InputError(path, f"frame {frame_numbers[-1]} lists no bones (or a number stands alone on "
+                                       "the line after its number)")
             if frame_numbers and int(tokens[0]) != int(frame_numbers[-1]) + 1:
                 raise InputError(path, f"AMC frame numbers are not consecutive: frame {tokens[0]} follows frame "
                                        f"{frame_numbers[-1]} (or a value stands alone on a line after the bone "
-                                       f"{name!r} has its {wanted})")
+                                       f"{name!r} has its {wanted} value{'' if wanted == 1 else 's'})")
             frame_numbers.append(tokens[0])
             listed, name, values, wanted = set(), "", [], 0
         elif _BONE_NAME.match(tokens[0]):
