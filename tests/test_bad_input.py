@@ -333,3 +333,18 @@ def test_an_amc_whose_frames_all_list_a_bone_twice_is_refused(tmp_path, motions_
     path = tmp_path / "02_01.amc"
     path.write_text("\n".join(line for ln in lines for line in ([ln, ln] if ln.startswith("lfemur ") else [ln])))
     _raises(lambda: read_amc_motion(path, "02_01", options), path, "frame 1 lists bone 'lfemur' twice")
+
+
+def test_a_named_map_reads_a_bvh_whose_shared_name_only_identifies_the_dialect(tmp_path, options, motions_dir):
+    """``LHipJoint`` twice (the right hip's named as the left's) on a MotionBuilder CMU clip: the
+    map's ``match`` holds it, so ``auto`` cannot pick the map, but the map named outright needs
+    no such joint and reads the file as the original."""
+    original = motions_dir / "cmu_bvh" / "01_01.bvh"
+    path = tmp_path / "01_01.bvh"
+    path.write_text(original.read_text().replace("JOINT RHipJoint", "JOINT LHipJoint"))
+    named = ReadOptions(skeleton_maps=options.skeleton_maps, skeleton_map="cmu_motionbuilder")
+    assert "LHipJoint" in named.skeleton_maps["cmu_motionbuilder"].match
+    assert "LHipJoint" not in named.skeleton_maps["cmu_motionbuilder"].source_joints
+    _raises(lambda: read_bvh_motion(path, "01_01", options), path, "several joints share the names 'LHipJoint'")
+    got = read_bvh_motion(path, "01_01", named)
+    assert np.array_equal(got.joints, read_bvh_motion(original, "01_01", named).joints)

@@ -205,6 +205,7 @@ def _dof_count(skeleton: AsfSkeleton, name: str, path: str) -> int:
 
 
 def _numbers(rows: np.ndarray | list, path: str) -> np.ndarray:
+    """AMC value tokens as float64, refused with the file when one is not a number."""
     try:
         return np.asarray(rows).astype(np.float64)
     except ValueError as exc:

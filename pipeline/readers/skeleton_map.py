@@ -99,6 +99,12 @@ class SkeletonMap:
         """The file's joints the map needs (an offset point needs its joint)."""
         return _source_joints(self.joints, self.points)
 
+    @property
+    def detected_by(self) -> frozenset[str]:
+        """The joint names a file must hold for ``auto`` to choose this map: ``match`` and the
+        joints the map needs."""
+        return frozenset(self.match) | frozenset(self.source_joints)
+
     def mixing_matrix(self, names: Sequence[str]) -> np.ndarray:
         """Matrix W (22, J) with ``smpl_positions = W @ source_positions``."""
         index = {n: i for i, n in enumerate(names)}
@@ -317,7 +323,7 @@ def choose_skeleton_map(
         if requested not in maps:
             raise InputError(path, f"unknown skeleton map {requested!r}; known: {sorted(maps)}")
         chosen = maps[requested]
-        used = sorted((set(chosen.source_joints) | set(chosen.match)) & set(shared))
+        used = sorted(set(chosen.source_joints) & shared.keys())
         if used:
             raise InputError(path, f"skeleton map {chosen.name!r} uses joint names that several joints of "
                                    f"the file share: {_lines_of(shared, used)}; rename them in the file")
@@ -328,14 +334,11 @@ def choose_skeleton_map(
         return chosen
     candidates = [maps[n] for n in sorted(maps) if maps[n].format == file_format]
     for candidate in candidates:
-        if set(candidate.match) <= present and set(candidate.source_joints) <= present:
+        if candidate.detected_by <= present:
             return candidate
-
-    def shared_used(maps: list[SkeletonMap]) -> list[str]:
-        return sorted({name for c in maps for name in shared if name in set(c.match) | set(c.source_joints)})
-
-    alone = shared_used([c for c in candidates if set(c.match) | set(c.source_joints) <= present | set(shared)])
-    used = shared_used(candidates)
+    shared_by = [(c, c.detected_by & shared.keys()) for c in candidates]
+    used = sorted(set().union(*(names for _, names in shared_by)))
+    alone = sorted(set().union(*(names for c, names in shared_by if c.detected_by <= present | shared.keys())))
     if alone:  # a map would match but for the shared names
         fix = f"several joints share the names {_lines_of(shared, alone)}, which the maps use: rename them in the file"
     else:
