@@ -338,7 +338,6 @@ retarget:
   - sink_feasibility_ground
   - physink
   max_eval_chunks: 24
-  chunks_per_shard: 16
   ground_band: 0.025
   stance_blend_s: null
   fidelity:
@@ -1020,7 +1019,7 @@ train:
       action_rate:
         weight: -0.01
   teacher:
-    iterations: 40
+    iterations: 20
     seed: 0
     runner:
       num_steps_per_env: 24
@@ -1060,7 +1059,7 @@ train:
         activation: elu
         obs_normalization: true
   student:
-    iterations: 20
+    iterations: 10
     seed: 0
     runner:
       num_steps_per_env: 24

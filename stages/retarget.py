@@ -1,9 +1,10 @@
 """Stage ``retarget@<robot>``: retarget every kept chunk of every source to one robot.
 
 The dataset method (``retarget.method``, PhySINK) runs on every chunk; every method in
-``retarget.evaluate`` is also measured (on the first ``retarget.max_eval_chunks`` chunks of each
-source, all by default). Outputs, per source partition: ``retargeted/robot=<r>/source=<s>``
-(robot motion), ``retarget_clip_metrics/robot=<r>/source=<s>`` (per-chunk quality of each method),
+``retarget.evaluate`` is also measured (on ``retarget.max_eval_chunks`` chunks of each source,
+all by default: the first ones of each of its shards, in proportion to the shards' sizes, so the
+workers share them). Outputs, per source partition: ``retargeted/robot=<r>/source=<s>`` (robot
+motion), ``retarget_clip_metrics/robot=<r>/source=<s>`` (per-chunk quality of each method),
 ``retarget_frames/robot=<r>/source=<s>`` (per-frame quality of the dataset method),
 ``retarget_rejects/robot=<r>`` and ``retarget_stats/robot=<r>/stats.json`` (chunks and frames per
 source and method: deterministic), and the solver timing ``timings/retarget-<r>.json`` (seconds and
@@ -33,7 +34,7 @@ from pipeline.io.parquet import shard_name, shard_paths, write_json, write_table
 from pipeline.io.tables import rejects_table
 from pipeline.parallel import executor
 from pipeline.retarget.run import RetargetConfig
-from pipeline.retarget.shards import RetargetTask, retarget_shard
+from pipeline.retarget.shards import RetargetTask, evaluation_budgets, retarget_shard
 from stages._common import (
     HYDRA, dataset_path, fresh_dir, log, parallel_config, partition, plain, remove_other_sources,
     require_robot, robot_config, robot_dir,
@@ -72,11 +73,9 @@ def main(cfg: DictConfig) -> None:
         motion_dir = fresh_dir(robot_dir(cfg, "retargeted", name) / f"source={source}")
         metrics_dir = fresh_dir(robot_dir(cfg, "retarget_clip_metrics", name) / f"source={source}")
         frames_dir = fresh_dir(robot_dir(cfg, "retarget_frames", name) / f"source={source}")
-        budget = config.max_eval_chunks
-        for i, path in enumerate(curated):
-            rows = pq.ParquetFile(path).metadata.num_rows
-            evaluate = None if budget is None else min(budget, rows)
-            budget = None if budget is None else budget - evaluate
+        rows = [pq.ParquetFile(path).metadata.num_rows for path in curated]
+        budgets = evaluation_budgets(rows, config.max_eval_chunks)
+        for i, (path, evaluate) in enumerate(zip(curated, budgets)):
             tasks.append(RetargetTask(
                 shard=i, chunks_path=str(path), motion_path=str(motion_dir / shard_name(i)),
                 metrics_path=str(metrics_dir / shard_name(i)), frames_path=str(frames_dir / shard_name(i)),

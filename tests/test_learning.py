@@ -271,8 +271,8 @@ def test_the_teacher_learns_to_stand_with_the_robots_own_servos(config):
     """The learning check (fixed seeds): the G1 holding its default pose with its own 10 Hz
     servos, which PD replay cannot do for long (its ankles are too soft: it falls within about a
     second). From the same fixed reference-state starts, the deterministic teacher's mean episode
-    length and return rise by at least 10% in 100 PPO iterations on 32 environments (measured:
-    +31% and +56%, about 80 s on one core). The demo's own short training is reported, not
+    length and return rise by at least 10% in 60 PPO iterations on 32 environments (measured:
+    +26% and +52%, about 85 s on a 2-core AMD EPYC VM). The demo's own short training is reported, not
     checked (README, "The learning check")."""
     from dataclasses import replace
 
@@ -281,8 +281,10 @@ def test_the_teacher_learns_to_stand_with_the_robots_own_servos(config):
     library = standing_library(robot, 4.0, train.library.fps, train.library.categories)
     env = make_env(robot, library, own)
     probe_env = make_env(robot, library, own, num_envs=own.probe_envs, auto_reset=False)
-    _, record, _ = train_policy("teacher", env, probe_env, replace(own.teacher, iterations=100), own.probe_seed)
+    iterations = 60
+    _, record, _ = train_policy("teacher", env, probe_env, replace(own.teacher, iterations=iterations), own.probe_seed)
     before, after = record["probe_before"], record["probe_after"]
+    print(f"learning probe before: {before}; after {iterations} iterations: {after}")
     # the task PD replay fails: before training (the teacher acts as PD replay) the probe loses
     # track in well under the clip's length
     assert before["mean_episode_length"] < 0.5 * probe_env.max_episode_length, record

@@ -143,8 +143,7 @@ def repo(tmp_path_factory):
 
 def test_every_shell_command_runs_from_a_new_shell(repo):
     copy, env = repo
-    for command in shell_commands((ROOT / "README.md").read_text()):
-        form = dry_form(command)
+    for form in dict.fromkeys(dry_form(c) for c in shell_commands((ROOT / "README.md").read_text())):
         out = run(form, copy, env)
         if form.startswith("make -n") and form.split()[2] != "test":
             assert "dvc " in out, (form, out[-2000:])  # the target expands to its DVC command
@@ -171,7 +170,11 @@ def test_every_inline_command_runs_from_a_new_shell(repo):
     assert bare == [], f"README commands a new shell cannot run (no virtualenv on its PATH): {bare}"
     uncovered = [c for c in commands if inline_form(c) is None]
     assert uncovered == [], f"README commands no rule checks (add one in tests/test_readme.py): {uncovered}"
+    outputs: dict[str, str] = {}  # a form several commands share (a benchmark's --help) runs once
     for command in commands:
-        out = run(inline_form(command), copy, env)
+        form = inline_form(command)
+        if form not in outputs:
+            outputs[form] = run(form, copy, env)
+        out = outputs[form]
         options = [w.split("=")[0] for w in shlex.split(command) if w.startswith("--")]
         assert all(o in out for o in options), (command, out[-2000:])

@@ -16,7 +16,7 @@ from pipeline.retarget.run import RetargetConfig, Retargeter
 from pipeline.robots.config import RobotConfig
 from pipeline.robots.model import load_robot
 from pipeline.synthetic import SyntheticConfig, clip_specs, generate
-from pipeline.retarget.shards import RetargetTask, retarget_shard
+from pipeline.retarget.shards import RetargetTask, evaluation_budgets, retarget_shard
 
 METHODS = ("ik", "sink", "sink_feasibility", "sink_feasibility_ground", "physink")
 
@@ -123,3 +123,23 @@ def test_smpl_chunks_are_reposed_with_the_fitted_body(motions_dir, setup, tmp_pa
     # keypoint sees, make it several times the bone angle)
     link = metrics.link_orientation_error_deg
     assert link.notna().all() and (link < 30.0).all() and (link > metrics.orientation_error_deg).all()
+
+
+def test_the_evaluation_budget_is_spread_over_a_sources_shards():
+    """``retarget.max_eval_chunks`` of a source is shared by its shards in proportion to their
+    sizes (whole chunks, exactly the budget in all), so no one worker takes every evaluation."""
+    assert evaluation_budgets([40, 40], 24) == [12, 12]
+    assert evaluation_budgets([40, 20], 24) == [16, 8]
+    assert evaluation_budgets([3, 3, 3], 4) == [2, 1, 1]  # ties: the earlier shard
+    assert evaluation_budgets([5, 30, 1], 100) == [5, 30, 1]
+    assert evaluation_budgets([7, 2], None) == [None, None]
+    assert evaluation_budgets([7, 2], 0) == [0, 0]
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        rows = rng.integers(0, 50, size=rng.integers(1, 6)).tolist()
+        budget = int(rng.integers(0, 120))
+        shares = evaluation_budgets(rows, budget)
+        assert sum(shares) == min(budget, sum(rows)), (rows, budget, shares)
+        assert all(0 <= s <= r for s, r in zip(shares, rows)), (rows, budget, shares)
+        if budget < sum(rows):  # within one chunk of the exact proportion
+            assert all(abs(s - budget * r / sum(rows)) < 1 for s, r in zip(shares, rows)), (rows, budget, shares)

@@ -1,8 +1,7 @@
 # Retargeting (PhySINK and baselines): pipeline.retarget.run.RetargetConfig.
 method: physink            # the method whose output is the retargeted dataset
 evaluate: [ik, sink, sink_feasibility, sink_feasibility_ground, physink]   # quality measured for each
-max_eval_chunks: 24        # evaluate the other methods on the first N chunks of each source (null: all)
-chunks_per_shard: 16
+max_eval_chunks: 24        # evaluate the other methods on N chunks of each source, spread over its shards (null: all)
 ground_band: 0.025         # re-grounding of the shape-adapted human (m)
 stance_blend_s: null       # s: the targets' feet in contact put at the human's sole heights, blended
                            # over this long on each side (pipeline/retarget/stance.py; null: off)

@@ -44,7 +44,7 @@ env:
     action_rate: {weight: -0.01}   # the paper's -0.2 stops a 4-minute run from moving at all
 
 teacher:                      # PPO (rsl-rl OnPolicyRunner); the actor acts around PD replay
-  iterations: 40
+  iterations: 20
   seed: 0
   runner:
     num_steps_per_env: 24
@@ -75,7 +75,7 @@ teacher:                      # PPO (rsl-rl OnPolicyRunner); the actor acts arou
       obs_normalization: true
 
 student:                      # pelvis-only path follower, distilled from the teacher (DAgger)
-  iterations: 20
+  iterations: 10
   seed: 0
   runner:
     num_steps_per_env: 24

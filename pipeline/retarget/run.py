@@ -45,7 +45,6 @@ class RetargetConfig:
     ik: IkSettings = field(default_factory=IkSettings)
     ground_band: float = 0.025
     stance_blend_s: float | None = None
-    chunks_per_shard: int = 16
     max_eval_chunks: int | None = None
 
     def __post_init__(self) -> None:

@@ -1,9 +1,10 @@
 """The retargeting work unit: the kept chunks of one curated shard retargeted to one robot
 (:func:`retarget_shard`): the dataset method on every chunk, the evaluated methods on the first
-``evaluate_chunks``, one robot-motion shard, one per-chunk quality shard and one per-frame
-quality shard (the dataset method's) written. A chunk that
-cannot be retargeted is recorded as a rejection. Solver seconds are returned, never written into
-the data tables (they differ from run to run; the stage keeps them in a timing file)."""
+``evaluate_chunks`` (:func:`evaluation_budgets` spreads a source's budget over its shards), one
+robot-motion shard, one per-chunk quality shard and one per-frame quality shard (the dataset
+method's) written. A chunk that cannot be retargeted is recorded as a rejection. Solver seconds
+are returned, never written into the data tables (they differ from run to run; the stage keeps
+them in a timing file)."""
 
 from __future__ import annotations
 
@@ -53,6 +54,25 @@ class RetargetShardResult:
     seconds: dict[str, float]
     frames_by_method: dict[str, int]
     rejects: list[dict[str, str]]
+
+
+def evaluation_budgets(rows: list[int], budget: int | None) -> list[int | None]:
+    """How many chunks of each curated shard of one source (``rows``: its chunk counts, in shard
+    order) the evaluated methods run on, when ``budget`` chunks of the source are to be evaluated
+    (None: all of every shard): ``min(budget, sum(rows))`` in all, spread over the shards in
+    proportion to their sizes (largest remainders, ties to the earlier shard), so that the
+    stage's workers share the evaluation instead of the first shard taking all of it."""
+    if budget is None:
+        return [None] * len(rows)
+    total = sum(rows)
+    if budget >= total:
+        return list(rows)
+    quotas = [budget * r / total for r in rows]
+    shares = [int(q) for q in quotas]
+    by_remainder = sorted(range(len(rows)), key=lambda i: (shares[i] - quotas[i], i))
+    for i in by_remainder[:budget - sum(shares)]:
+        shares[i] += 1
+    return shares
 
 
 _RETARGETERS: dict[str, Retargeter] = {}
