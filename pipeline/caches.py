@@ -5,13 +5,15 @@
 * MuJoCo Warp's compiled kernels (``~/.cache/warp``), by stepping the G1 tracking environment on
   Warp's CPU device exactly as the Warp test does, when mujoco-warp is installed.
 
-``python -m pipeline.caches`` prints what it built and how long each took.
+``python -m pipeline.caches`` builds both at once, in two processes, and prints how long each took.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import time
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
 
 
 def warm_warp() -> None:
@@ -40,18 +42,40 @@ def warm_warp() -> None:
         obs, *_ = pd_replay(env, obs)
 
 
-def main() -> None:
+def build_anny() -> float:
+    """Anny's model cache (one thread); the seconds it took."""
+    import torch
+
     from pipeline.body_models.anny_body import build_cache
 
+    torch.set_num_threads(1)
     start = time.perf_counter()
     build_cache()
-    print(f"Anny cache ready ({time.perf_counter() - start:.0f} s)")
-    if importlib.util.find_spec("mujoco_warp") is None:
-        print("mujoco-warp is not installed: no Warp kernels to compile")
-        return
+    return time.perf_counter() - start
+
+
+def build_warp() -> float:
+    """MuJoCo Warp's CPU kernels (one thread); the seconds it took."""
+    import torch
+
+    torch.set_num_threads(1)
     start = time.perf_counter()
     warm_warp()
-    print(f"MuJoCo Warp kernels compiled ({time.perf_counter() - start:.0f} s)")
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    """Both caches at once, in two processes (each is one core's work: about 2 minutes and 1.5
+    minutes on a new machine)."""
+    jobs = {"Anny cache ready": build_anny}
+    if importlib.util.find_spec("mujoco_warp") is None:
+        print("mujoco-warp is not installed: no Warp kernels to compile")
+    else:
+        jobs["MuJoCo Warp kernels compiled"] = build_warp
+    with ProcessPoolExecutor(max_workers=len(jobs), mp_context=get_context("spawn")) as pool:
+        futures = {what: pool.submit(job) for what, job in jobs.items()}
+        for what, future in futures.items():
+            print(f"{what} ({future.result():.0f} s)")
 
 
 if __name__ == "__main__":

@@ -1,17 +1,22 @@
-"""Zero-phase filtering and resampling of motion signals (time is always axis 0)."""
+"""Zero-phase filtering and resampling of motion signals (time is always axis 0).
+
+``scipy.signal`` is imported by the filters themselves, not here: it takes over a second to
+import, and most of the processes that import this module (every pipeline stage does, through
+the curation and simulation modules) never filter."""
 
 from __future__ import annotations
 
 import functools
 
 import numpy as np
-from scipy.signal import butter, filtfilt
 
 from pipeline.rotations import quat_make_continuous, quat_normalize
 
 
 @functools.lru_cache(maxsize=64)
 def _butter(order: int, normalized_cutoff: float) -> tuple[np.ndarray, np.ndarray]:
+    from scipy.signal import butter
+
     return butter(order, normalized_cutoff)
 
 
@@ -27,6 +32,8 @@ def lowpass(signal: np.ndarray, cutoff_hz: float, fps: float, order: int = 4) ->
     nyquist = 0.5 * fps
     if x.shape[0] < 2 or cutoff_hz >= nyquist:
         return x
+    from scipy.signal import filtfilt
+
     b, a = _butter(order, cutoff_hz / nyquist)
     padlen = min(3 * max(len(a), len(b)), x.shape[0] - 1)
     return filtfilt(b, a, x, axis=0, padlen=padlen)

@@ -51,6 +51,7 @@ def _scene_model(mjcf: str | Path):
     if visual.any():  # draw the visual geoms only: collision meshes double the software-GL time
         hidden = ~visual & (model.geom_type != mujoco.mjtGeom.mjGEOM_PLANE)
         model.geom_group[hidden] = HIDDEN_GROUP
+    model.vis.quality.offsamples = 0  # no multisampling: 40% less software-GL time, barely visible
     return model
 
 
