@@ -2,7 +2,7 @@
 
 The dataset method (``retarget.method``, PhySINK) runs on every chunk; every method in
 ``retarget.evaluate`` is also measured (on ``retarget.max_eval_chunks`` chunks of each source,
-all by default: the first ones of each of its shards, in proportion to the shards' sizes, so the
+all when null: the first ones of each of its shards, in proportion to the shards' sizes, so the
 workers share them). Outputs, per source partition: ``retargeted/robot=<r>/source=<s>`` (robot
 motion), ``retarget_clip_metrics/robot=<r>/source=<s>`` (per-chunk quality of each method),
 ``retarget_frames/robot=<r>/source=<s>`` (per-frame quality of the dataset method),

@@ -131,9 +131,14 @@ def test_the_evaluation_budget_is_spread_over_a_sources_shards():
     assert evaluation_budgets([40, 40], 24) == [12, 12]
     assert evaluation_budgets([40, 20], 24) == [16, 8]
     assert evaluation_budgets([3, 3, 3], 4) == [2, 1, 1]  # ties: the earlier shard
+    assert evaluation_budgets([4, 1, 1], 2) == [2, 0, 0]  # exact ties, not float ones
+    assert evaluation_budgets([1, 2, 7], 4) == [0, 1, 3]  # the largest remainders get the leftovers
+    assert evaluation_budgets([], 5) == [] and evaluation_budgets([0, 0], 3) == [0, 0]
     assert evaluation_budgets([5, 30, 1], 100) == [5, 30, 1]
     assert evaluation_budgets([7, 2], None) == [None, None]
     assert evaluation_budgets([7, 2], 0) == [0, 0]
+    with pytest.raises(ValueError, match="max_eval_chunks"):
+        RetargetConfig(max_eval_chunks=-1)
     rng = np.random.default_rng(0)
     for _ in range(200):
         rows = rng.integers(0, 50, size=rng.integers(1, 6)).tolist()

@@ -50,6 +50,8 @@ class RetargetConfig:
     def __post_init__(self) -> None:
         if self.stance_blend_s is not None and self.stance_blend_s < 0:
             raise ValueError(f"retarget.stance_blend_s must be >= 0 s or null, got {self.stance_blend_s}")
+        if self.max_eval_chunks is not None and self.max_eval_chunks < 0:
+            raise ValueError(f"retarget.max_eval_chunks must be >= 0 or null, got {self.max_eval_chunks}")
 
     def weights(self, method: str) -> Weights:
         if method not in self.methods:

@@ -67,9 +67,8 @@ def evaluation_budgets(rows: list[int], budget: int | None) -> list[int | None]:
     total = sum(rows)
     if budget >= total:
         return list(rows)
-    quotas = [budget * r / total for r in rows]
-    shares = [int(q) for q in quotas]
-    by_remainder = sorted(range(len(rows)), key=lambda i: (shares[i] - quotas[i], i))
+    shares, remainders = map(list, zip(*(divmod(budget * r, total) for r in rows)))  # exact quotas
+    by_remainder = sorted(range(len(rows)), key=lambda i: (-remainders[i], i))
     for i in by_remainder[:budget - sum(shares)]:
         shares[i] += 1
     return shares
