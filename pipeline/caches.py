@@ -14,6 +14,9 @@ import importlib.util
 import time
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from typing import Callable
+
+from pipeline.parallel import single_thread
 
 
 def warm_warp() -> None:
@@ -42,38 +45,26 @@ def warm_warp() -> None:
         obs, *_ = pd_replay(env, obs)
 
 
-def build_anny() -> float:
-    """Anny's model cache (one thread); the seconds it took."""
-    import torch
-
-    from pipeline.body_models.anny_body import build_cache
-
-    torch.set_num_threads(1)
+def _timed(build: Callable[[], None]) -> float:
+    """``build()`` in this worker, held to one thread; the seconds it took."""
+    single_thread()
     start = time.perf_counter()
-    build_cache()
-    return time.perf_counter() - start
-
-
-def build_warp() -> float:
-    """MuJoCo Warp's CPU kernels (one thread); the seconds it took."""
-    import torch
-
-    torch.set_num_threads(1)
-    start = time.perf_counter()
-    warm_warp()
+    build()
     return time.perf_counter() - start
 
 
 def main() -> None:
-    """Both caches at once, in two processes (each is one core's work: about 2 minutes and 1.5
-    minutes on a new machine)."""
-    jobs = {"Anny cache ready": build_anny}
+    """Both caches at once, in two processes (each is one core's work: 1.5 to 3 minutes on a new
+    machine)."""
+    from pipeline.body_models.anny_body import build_cache
+
+    jobs = {"Anny cache ready": build_cache}
     if importlib.util.find_spec("mujoco_warp") is None:
         print("mujoco-warp is not installed: no Warp kernels to compile")
     else:
-        jobs["MuJoCo Warp kernels compiled"] = build_warp
+        jobs["MuJoCo Warp kernels compiled"] = warm_warp
     with ProcessPoolExecutor(max_workers=len(jobs), mp_context=get_context("spawn")) as pool:
-        futures = {what: pool.submit(job) for what, job in jobs.items()}
+        futures = {what: pool.submit(_timed, job) for what, job in jobs.items()}
         for what, future in futures.items():
             print(f"{what} ({future.result():.0f} s)")
 

@@ -272,8 +272,8 @@ def test_the_teacher_learns_to_stand_with_the_robots_own_servos(config):
     servos, which PD replay cannot do for long (its ankles are too soft: it falls within about a
     second). From the same fixed reference-state starts, the deterministic teacher's mean episode
     length and return rise by at least 10% in 60 PPO iterations on 32 environments (measured:
-    +26% and +52%, about 85 s on a 2-core AMD EPYC VM). The demo's own short training is reported, not
-    checked (README, "The learning check")."""
+    +26% and +52%, about 85 s on a 2-core AMD EPYC VM). The demo's own short training is
+    reported, not checked (README, "The learning check")."""
     from dataclasses import replace
 
     cfg, robot, train = config
