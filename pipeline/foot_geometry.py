@@ -35,7 +35,6 @@ import numpy as np
 
 from pipeline.skeleton import JOINT_INDEX, NUM_REGIONS, POINTS_PER_REGION
 
-_UP = np.array([0.0, 0.0, 1.0])
 _ROWS = POINTS_PER_REGION // 2
 
 
@@ -99,47 +98,75 @@ def _grid(model: SoleModel) -> tuple[np.ndarray, np.ndarray]:
     return along, lateral
 
 
-def foot_frames(ankle: np.ndarray, toe: np.ndarray, knee: np.ndarray) -> np.ndarray:
-    """Foot frames (..., 3, 3) whose columns are x (foot axis), y (lateral) and z (see the module
-    docstring), from ankle, toe and knee positions (..., 3)."""
-    x = _unit(toe - ankle)
-    lateral = np.cross(_UP, x)
-    weak = np.linalg.norm(lateral, axis=-1, keepdims=True) < 0.2
-    lateral = np.where(weak, np.cross(knee - ankle, x), lateral)
-    y = _unit(lateral)
-    return np.stack([x, y, np.cross(x, y)], axis=-1)
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products of component-first vectors (3, ...)."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def foot_axes(
+    ankle: np.ndarray, toe: np.ndarray, knee: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The foot frame's axes x (foot axis), y (lateral) and z (see the module docstring) of feet
+    given by ankle, toe and knee positions (3, ...), **component first**, each (3, ...); and the
+    ankle-to-toe length (...). Component-first arrays make every step one operation over all
+    frames with a long inner loop, where (..., 3) arrays loop over three numbers at a time."""
+    axis = toe - ankle
+    length = np.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+    x = axis / np.maximum(length, 1e-12)
+    lateral = np.stack([-x[1], x[0], np.zeros_like(x[0])])  # up x x: horizontal
+    norm = np.sqrt(x[0] * x[0] + x[1] * x[1])
+    weak = norm < 0.2  # foot axis near vertical: the knee gives the lateral direction
+    if weak.any():
+        lateral[:, weak] = _cross(knee[:, weak] - ankle[:, weak], x[:, weak])
+        norm = np.sqrt(lateral[0] * lateral[0] + lateral[1] * lateral[1] + lateral[2] * lateral[2])
+    y = lateral / np.maximum(norm, 1e-12)
+    return x, y, _cross(x, y), length
 
 
 def sole_points(
-    ankle: np.ndarray, toe: np.ndarray, knee: np.ndarray, flat_pitch: np.ndarray, model: SoleModel
+    ankle: np.ndarray, toe: np.ndarray, knee: np.ndarray, flat_pitch: np.ndarray, offsets: np.ndarray,
+    model: SoleModel,
 ) -> np.ndarray:
-    """Heel and toe point sets (T, F, 2, 22, 3) of feet given their joints (each (T, F, 3)).
+    """Heel and toe point sets (T, F, 2, 22, 3) float32 of feet given their joints, each
+    **component first and foot first**, (3, F, T) float64 in C order (as :func:`foot_joints`
+    gives them: numpy lays a result out as its operands are, so every array here keeps long inner
+    loops over frames).
 
-    ``flat_pitch`` (F,) is ``theta0`` per foot; region 0 is the heel, region 1 the toe.
+    ``flat_pitch`` (F,) is ``theta0`` per foot; ``offsets`` (F, 2) m move each region's points
+    down; region 0 is the heel, region 1 the toe. The foot frames and each region's base point
+    are computed in float64, each point ``base + along * forward + lateral * y`` in float32 in
+    place (half the bytes of float64 temporaries, for the 264 numbers per frame that make the
+    bulk of the work), frame by frame: a frame's points do not
+    depend on the other frames, bit for bit.
     """
-    frame = foot_frames(ankle, toe, knee)
-    x, y, z = frame[..., 0], frame[..., 1], frame[..., 2]
+    x, y, z, length = foot_axes(ankle, toe, knee)
     c, s = np.cos(flat_pitch)[:, None], np.sin(flat_pitch)[:, None]
     forward = c * x + s * z
-    up = -s * x + c * z
-    sole_origin = ankle - model.ankle_height * up
-    ball = np.linalg.norm(toe - ankle, axis=-1) * np.cos(flat_pitch)  # (T, F)
-    base = np.stack([sole_origin, sole_origin + ball[..., None] * forward], axis=-2)  # (T, F, 2, 3)
-    # point = base + along * forward + lateral * y: one small product per region and frame
-    basis = np.stack([base, np.broadcast_to(forward[..., None, :], base.shape),
-                      np.broadcast_to(y[..., None, :], base.shape)], axis=-2)  # (T, F, 2, 3, 3)
+    origin = ankle - model.ankle_height * (c * z - s * x)  # the sole, ankle_height below along -up
+    ball = origin + (length * c) * forward  # under the toe joint
     along, lateral = _grid(model)
-    return np.matmul(np.stack([np.ones_like(along), along, lateral], axis=-1), basis)
+    origin[2] -= offsets[:, 0, None]
+    ball[2] -= offsets[:, 1, None]
+    forward, y = forward.astype(np.float32), y.astype(np.float32)
+    out = np.empty((2, POINTS_PER_REGION, 3) + ankle.shape[1:], np.float32)  # (region, point, xyz, F, T)
+    spread = np.empty_like(out[0])
+    for region, base in enumerate((origin, ball)):
+        np.multiply(along[region, :, None, None, None].astype(np.float32), forward, out=out[region])
+        out[region] += base.astype(np.float32)
+        np.multiply(lateral[region, :, None, None, None].astype(np.float32), y, out=spread)
+        out[region] += spread
+    return np.ascontiguousarray(out.transpose(4, 3, 0, 1, 2))
 
 
-_LEFT = [JOINT_INDEX[n] for n in ("left_knee", "left_ankle", "left_foot")]
-_RIGHT = [JOINT_INDEX[n] for n in ("right_knee", "right_ankle", "right_foot")]
+_FEET = np.array([[JOINT_INDEX[f"{side}_{joint}"] for side in ("left", "right")]
+                  for joint in ("knee", "ankle", "foot")])
 
 
-def _foot_joints(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Knees, ankles and toes (T, 2, 3) of the left and right foot."""
-    j = joints.astype(np.float64)
-    return (j[:, [_LEFT[0], _RIGHT[0]]], j[:, [_LEFT[1], _RIGHT[1]]], j[:, [_LEFT[2], _RIGHT[2]]])
+def foot_joints(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Knees, ankles and toes of the left and right foot of SMPL joints (T, 22, 3), each
+    component first and foot first: (3, 2, T) float64 in C order."""
+    feet = np.ascontiguousarray(joints[:, _FEET].transpose(3, 1, 2, 0), dtype=np.float64)  # (3, 3 joints, 2, T)
+    return feet[:, 0], feet[:, 1], feet[:, 2]
 
 
 @dataclass(frozen=True)
@@ -160,15 +187,13 @@ class Sole:
     def points(self, joints: np.ndarray) -> np.ndarray:
         """Foot point sets (T, 4, 22, 3) float32 [LH, LT, RH, RT] of SMPL joints (T, 22, 3)
         (Z-up, metres), frame by frame."""
-        knee, ankle, toe = _foot_joints(joints)
-        points = sole_points(ankle, toe, knee, self.flat_pitch, self.model)  # (T, 2 feet, 2 regions, 22, 3)
-        points = points.reshape(joints.shape[0], 4, POINTS_PER_REGION, 3)
-        points[..., 2] -= self.offsets[:, None]
-        return points.astype(np.float32)
+        knee, ankle, toe = foot_joints(joints)
+        points = sole_points(ankle, toe, knee, self.flat_pitch, self.offsets.reshape(2, 2), self.model)
+        return points.reshape(joints.shape[0], NUM_REGIONS, POINTS_PER_REGION, 3)
 
 
 def fit_sole(joints: np.ndarray, fps: float, model: SoleModel) -> Sole:
     """The sole of a clip of SMPL joints (T, 22, 3) at ``fps``: ``model`` with each foot's flat
     pitch estimated from the clip (:func:`estimate_flat_pitch`), no offsets."""
-    _, ankle, toe = _foot_joints(joints)
-    return Sole(model, estimate_flat_pitch(ankle, toe, fps, model))
+    _, ankle, toe = foot_joints(joints)
+    return Sole(model, estimate_flat_pitch(ankle.T, toe.T, fps, model))

@@ -57,3 +57,50 @@ def test_calibrated_sole_moves_each_region_down_by_its_offset():
     assert np.allclose(feet[..., 2] - moved[..., 2], np.array([0.01, -0.004, 0.0, 0.02])[:, None], atol=1e-7)
     assert np.array_equal(moved[..., :2], feet[..., :2])  # only heights change
     assert np.array_equal(sole.offsets, np.zeros(4))  # the fitted sole is not changed
+
+
+def _points_by_the_rule(joints: np.ndarray, sole) -> np.ndarray:
+    """The sole model's points written out foot by foot and frame by frame (module docstring)."""
+    m = sole.model
+    rows = np.linspace(0.0, 1.0, 11)
+    out = np.empty((joints.shape[0], 4, 22, 3))
+    for t in range(joints.shape[0]):
+        for foot, side in enumerate(("left", "right")):
+            knee, ankle, toe = (joints[t, J[f"{side}_{n}"]].astype(np.float64) for n in ("knee", "ankle", "foot"))
+            x = (toe - ankle) / np.linalg.norm(toe - ankle)
+            lateral = np.cross([0.0, 0.0, 1.0], x)
+            if np.linalg.norm(lateral) < 0.2:
+                lateral = np.cross(knee - ankle, x)
+            y = lateral / np.linalg.norm(lateral)
+            z = np.cross(x, y)
+            theta = sole.flat_pitch[foot]
+            forward = np.cos(theta) * x + np.sin(theta) * z
+            origin = ankle - m.ankle_height * (-np.sin(theta) * x + np.cos(theta) * z)
+            ball = origin + np.linalg.norm(toe - ankle) * np.cos(theta) * forward
+            heel_along = -m.heel_back - 0.5 * m.heel_length + m.heel_length * rows
+            toe_along = -m.toe_back + (m.toe_back + m.toe_forward) * rows
+            for region, (base, along, width) in enumerate(((origin, heel_along, m.heel_width),
+                                                           (ball, toe_along, m.toe_width))):
+                for row in range(11):
+                    for edge, side_offset in enumerate((-0.5 * width, 0.5 * width)):
+                        point = base + along[row] * forward + side_offset * y
+                        point[2] -= sole.offsets[2 * foot + region]
+                        out[t, 2 * foot + region, 2 * row + edge] = point
+    return out
+
+
+def test_sole_points_are_the_sole_model_written_out_frame_by_frame(motions_dir, options):
+    """On a real clip, and on frames whose foot points straight down (the knee gives the lateral
+    direction there), with a calibrated sole: the vectorised points equal the rule."""
+    from pipeline.readers.positional import read_bvh_motion
+
+    motion = read_bvh_motion(motions_dir / "cmu_bvh" / "131_03.bvh", "131_03", options)
+    joints = motion.joints[::10].copy()
+    for n in range(3):  # left toe straight below, right toe straight above the ankle
+        joints[n, J["left_foot"]] = joints[n, J["left_ankle"]] - [0.001 * n, 0.0, 0.12]
+        joints[n, J["right_foot"]] = joints[n, J["right_ankle"]] + [0.0, 0.002 * n, 0.1]
+    sole = motion.sole.calibrated(np.array([0.004, -0.002, 0.0, 0.007]))
+    got = sole.points(joints)
+    assert got.dtype == np.float32 and got.shape == (joints.shape[0], 4, 22, 3)
+    assert np.abs(got - _points_by_the_rule(joints, sole)).max() < 2e-6
+    assert np.array_equal(sole.points(joints[1:4]), got[1:4])  # frame by frame, bit for bit
