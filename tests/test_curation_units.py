@@ -5,7 +5,8 @@ import pytest
 
 from pipeline.curation.base_of_support import support_distance
 from pipeline.curation.chunking import chunk_bounds
-from pipeline.curation.contacts import ContactConfig, contact_labels, contact_scores, slow_regions, touching
+from pipeline.curation.contacts import (ContactConfig, contact_labels, contact_scores, region_centroids, slow_regions,
+                                       touching)
 from pipeline.curation.criteria import Thresholds, chunk_measures, frame_measures
 from pipeline.curation.filtering import FilterConfig, filter_params
 from pipeline.curation.ground import estimate_ground
@@ -137,6 +138,52 @@ def test_base_of_support_distance():
     line = np.array([[0, 0], [1, 0], [2, 0], [3, 0.0]])[None]  # degenerate: collinear feet
     assert np.allclose(support_distance(np.array([[1.5, 0.3]]), line), 0.3)
 
+
+
+
+def test_region_centroids_are_the_mean_of_each_region_s_points(motions_dir, options):
+    """On a real clip's sole points (float32, as stored) and on float64 mesh-like points."""
+    from pipeline.readers.positional import read_bvh_motion
+
+    feet = read_bvh_motion(motions_dir / "cmu_bvh" / "131_03.bvh", "131_03", options).foot_points
+    got = region_centroids(feet)
+    assert got.dtype == np.float64 and got.shape == feet.shape[:2] + (3,)
+    assert np.abs(got - feet.astype(np.float64).mean(axis=-2)).max() < 1e-6
+    scattered = np.random.default_rng(5).normal(size=(7, 4, 13, 3))
+    assert np.allclose(region_centroids(scattered), scattered.mean(axis=-2), rtol=0, atol=1e-14)
+    assert np.allclose(region_centroids(scattered[..., ::2, :]), scattered[..., ::2, :].mean(axis=-2), atol=1e-14)
+
+def _hull_distance(point: np.ndarray, corners: np.ndarray) -> float:
+    """Distance of a 2-D point to the convex hull of ``corners`` by scipy's hull: 0 inside (all
+    facet inequalities hold), else the distance to the nearest hull edge."""
+    from scipy.spatial import ConvexHull
+
+    hull = ConvexHull(corners)
+    if np.all(hull.equations[:, :2] @ point + hull.equations[:, 2] <= 1e-12):
+        return 0.0
+    best = np.inf
+    for i, j in hull.simplices:
+        a, b = corners[i], corners[j]
+        t = np.clip((point - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+        best = min(best, float(np.linalg.norm(point - (a + t * (b - a)))))
+    return best
+
+
+def test_base_of_support_distance_matches_scipy_s_hull_on_a_real_clip(motions_dir, options):
+    """The feet of a real clip as the hulls, its pelvis and spine points and points scattered
+    around the feet (inside and outside), all at once (several points per frame share a hull)."""
+    from pipeline.readers.positional import read_bvh_motion
+
+    joints = read_bvh_motion(motions_dir / "cmu_bvh" / "131_03.bvh", "131_03", options).joints[::4].astype(np.float64)
+    support = joints[:, list(BASE_OF_SUPPORT_JOINTS), :2]
+    scattered = support.mean(axis=1) + np.random.default_rng(3).normal(0.0, 0.15, (joints.shape[0], 2))
+    points = np.stack([joints[:, PELVIS, :2], joints[:, SPINE1, :2], scattered])
+    got = support_distance(points, support)
+    assert got.shape == (3, joints.shape[0])
+    expected = np.array([[_hull_distance(points[n, t], support[t]) for t in range(joints.shape[0])] for n in range(3)])
+    assert (expected[2] == 0.0).any() and (expected[2] > 0.0).any()  # both cases are tested
+    assert np.allclose(got, expected, atol=1e-9)
+    assert np.array_equal(support_distance(points[0], support), got[0])
 
 def _clip(frames=120, fps=30.0):
     joints = np.zeros((frames, 22, 3))

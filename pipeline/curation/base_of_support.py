@@ -19,7 +19,8 @@ _SEGMENTS = list(combinations(range(4), 2))
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    """z of the cross product of component-first 2-D vectors (2, ...)."""
+    return a[0] * b[1] - a[1] * b[0]
 
 
 def _in_triangle(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -30,16 +31,21 @@ def _in_triangle(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> 
 
 
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    ab = b - a
-    t = np.clip(np.sum((p - a) * ab, -1) / np.maximum(np.sum(ab * ab, -1), 1e-18), 0.0, 1.0)
-    return np.linalg.norm(p - (a + t[..., None] * ab), axis=-1)
+    ab, ap = b - a, p - a
+    t = np.clip((ap[0] * ab[0] + ap[1] * ab[1]) / np.maximum(ab[0] * ab[0] + ab[1] * ab[1], 1e-18), 0.0, 1.0)
+    dx, dy = ap[0] - t * ab[0], ap[1] - t * ab[1]
+    return np.sqrt(dx * dx + dy * dy)
 
 
 def support_distance(point_xy: np.ndarray, support_xy: np.ndarray) -> np.ndarray:
-    """Distance (T,) of points (T, 2) to the convex hulls of ``support_xy`` (T, 4, 2)."""
-    s = support_xy
-    inside = np.zeros(point_xy.shape[0], dtype=bool)
+    """Distance (..., T) of points (..., T, 2) to the convex hulls of ``support_xy`` (T, 4, 2),
+    frame by frame (several points per frame, e.g. (2, T, 2), share one hull). Computed on
+    component-first arrays, every operation one pass over the frames."""
+    p = np.ascontiguousarray(np.moveaxis(point_xy, -1, 0), dtype=np.float64)  # (2, ..., T)
+    s = np.ascontiguousarray(support_xy.transpose(1, 2, 0), dtype=np.float64)  # (4, 2, T)
+    s = s.reshape(s.shape[:2] + (1,) * (p.ndim - 2) + s.shape[2:])  # (4, 2, 1..., T): one hull per frame
+    inside = np.zeros(p.shape[1:], dtype=bool)
     for i, j, k in _TRIANGLES:
-        inside |= _in_triangle(point_xy, s[:, i], s[:, j], s[:, k])
-    dist = np.min([_segment_distance(point_xy, s[:, i], s[:, j]) for i, j in _SEGMENTS], axis=0)
+        inside |= _in_triangle(p, s[i], s[j], s[k])
+    dist = np.min([_segment_distance(p, s[i], s[j]) for i, j in _SEGMENTS], axis=0)
     return np.where(inside, 0.0, dist)

@@ -48,10 +48,20 @@ def touching(foot_points: np.ndarray, cfg: ContactConfig) -> np.ndarray:
     return (np.mean(z <= cfg.band, axis=-1) >= cfg.min_score) & (z.min(axis=-1) <= cfg.height_tolerance)
 
 
+def region_centroids(foot_points: np.ndarray) -> np.ndarray:
+    """Centroids (..., R, 3) float64 of the regions' point sets (..., R, K, 3): one matrix
+    product of each region's K x 3 numbers with an averaging matrix (``mean(axis=-2)`` reduces
+    over an axis between the points and their three coordinates, several times slower)."""
+    points = foot_points.shape[-2]
+    average = np.tile(np.eye(3, dtype=foot_points.dtype), (points, 1)) / points  # (K * 3, 3)
+    flat = np.ascontiguousarray(foot_points).reshape(-1, points * 3)
+    return (flat @ average).astype(np.float64).reshape(foot_points.shape[:-2] + (3,))
+
+
 def slow_regions(foot_points: np.ndarray, fps: float, cfg: ContactConfig) -> np.ndarray:
     """Regions (T, R) whose point centroid (foot points (T, R, K, 3)) moves horizontally slower
     than ``cfg.speed_max`` (central differences)."""
-    return horizontal_speed(foot_points.mean(axis=-2), fps) < cfg.speed_max
+    return horizontal_speed(region_centroids(foot_points), fps) < cfg.speed_max
 
 
 def contact_labels(touch: np.ndarray, slow: np.ndarray) -> np.ndarray:

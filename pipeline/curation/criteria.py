@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.curation.base_of_support import support_distance
+from pipeline.curation.contacts import region_centroids
 from pipeline.skeleton import BASE_OF_SUPPORT_JOINTS, PELVIS, SPINE1
 
 CRITERIA = ("root_jerk", "foot_contact", "pelvis_min_height", "pelvis_max_height", "pelvis_bos",
@@ -76,13 +77,14 @@ def frame_measures(joints: np.ndarray, foot_points: np.ndarray, scores: np.ndarr
     pelvis = joints[:, PELVIS].astype(np.float64)
     jerk = np.linalg.norm(np.diff(pelvis, n=3, axis=0), axis=-1) * fps**3
     support = joints[:, list(BASE_OF_SUPPORT_JOINTS), :2].astype(np.float64)
-    centroids = foot_points[..., :2].mean(axis=-2).astype(np.float64)
+    centroids = region_centroids(foot_points)[..., :2]
+    bos = support_distance(joints[:, [PELVIS, SPINE1], :2].transpose(1, 0, 2), support)  # (2, T)
     return FrameMeasures(
         jerk=jerk,
         max_score=scores.max(axis=-1),
         pelvis_z=pelvis[:, 2],
-        pelvis_bos=support_distance(pelvis[:, :2], support),
-        spine1_bos=support_distance(joints[:, SPINE1, :2].astype(np.float64), support),
+        pelvis_bos=bos[0],
+        spine1_bos=bos[1],
         region_speed=np.linalg.norm(np.diff(centroids, axis=0), axis=-1) * fps,
         labels=labels,
         touch=touch,
