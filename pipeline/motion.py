@@ -8,6 +8,7 @@ source put it; curation shifts every clip so that the estimated ground is at ``z
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,13 +77,13 @@ class HumanMotion:
     """One clip of human motion in the canonical representation.
 
     * ``joints`` (T, 22, 3) float32: SMPL body joint positions (:data:`pipeline.skeleton.SMPL_JOINTS`).
-    * ``foot_points`` (T, 4, 22, 3) float32: point sets of the four foot regions
-      (:data:`pipeline.skeleton.FOOT_REGIONS`): mesh vertices for body-model sources, points of a
-      sole model for positional sources.
+    * ``foot_points`` (T, 4, 22, 3) float32 (a property): point sets of the four foot regions
+      (:data:`pipeline.skeleton.FOOT_REGIONS`): ``mesh_points``, the mesh vertices of a
+      body-model source, or for a positional source ``sole.points(joints)``, derived when first
+      read (a step that never reads them, such as writing the clip, never derives them).
     * ``sole``: a positional source's sole (:class:`pipeline.foot_geometry.Sole`), ``None`` for
-      mesh vertices. With a sole, ``foot_points`` is ``sole.points(joints)`` always: leave them
-      out and the clip derives them when it is made and whenever :meth:`replace` changes its
-      joints or sole; the tables store the sole instead of the points.
+      mesh vertices; a clip has either ``mesh_points`` or a sole. The tables store the sole
+      instead of the points.
     * ``global_rot`` (T, 22, 4) float32 wxyz or ``None``: each joint's world rotation relative to
       the canonical rest pose (T-pose facing +X), where the source has rotations.
     * ``params``: the SMPL-family parameters the joints were posed from, if any, and
@@ -97,7 +98,7 @@ class HumanMotion:
     fps: float
     source_fps: float
     joints: np.ndarray
-    foot_points: np.ndarray | None = None
+    mesh_points: np.ndarray | None = None
     global_rot: np.ndarray | None = None
     params: SmplParams | None = None
     body_model: str | None = None
@@ -106,10 +107,14 @@ class HumanMotion:
     checks: tuple = ()
 
     def __post_init__(self) -> None:
-        if self.foot_points is None:
-            if self.sole is None:
-                raise ValueError(f"{self.source_file}: clip {self.clip_id} has neither foot points nor a sole")
-            object.__setattr__(self, "foot_points", self.sole.points(self.joints))
+        if (self.mesh_points is None) == (self.sole is None):
+            given = "both mesh foot points and a sole" if self.sole is not None else "neither foot points nor a sole"
+            raise ValueError(f"{self.source_file}: clip {self.clip_id} has {given} (it needs one of them)")
+
+    @functools.cached_property
+    def foot_points(self) -> np.ndarray:
+        """Point sets (T, 4, 22, 3) float32 of the four foot regions (see the class docstring)."""
+        return self.mesh_points if self.sole is None else self.sole.points(self.joints)
 
     @property
     def num_frames(self) -> int:
@@ -120,25 +125,41 @@ class HumanMotion:
         return self.num_frames / self.fps
 
     def replace(self, **changes: object) -> HumanMotion:
-        """A copy with ``changes``; a sole-model clip's foot points follow its joints and sole
-        (they cannot be given), and a clip that drops its sole keeps the points it had."""
+        """A copy with ``changes``. A sole-model clip's foot points follow its joints and sole
+        (``mesh_points`` cannot be given); a clip that drops its sole keeps the points it had as
+        mesh points, and one that takes a sole drops its mesh points."""
         if changes.get("sole", self.sole) is not None:
-            if "foot_points" in changes:
+            if changes.get("mesh_points") is not None:
                 raise ValueError(f"{self.source_file}: clip {self.clip_id}'s foot points come from its sole model")
-            if {"joints", "sole"} & changes.keys():
-                changes["foot_points"] = None  # derived anew by __post_init__
-        return dataclasses.replace(self, **changes)
+            changes["mesh_points"] = None
+        elif self.sole is not None:
+            changes.setdefault("mesh_points", self.foot_points)
+        out = dataclasses.replace(self, **changes)
+        if out.sole is not None and not {"joints", "sole"} & changes.keys():
+            out._share_points(self, slice(None))
+        return out
 
     def slice(self, start: int, stop: int) -> HumanMotion:
         """Frames ``[start, stop)`` of every per-frame array."""
-        return dataclasses.replace(
+        out = dataclasses.replace(
             self,
             joints=self.joints[start:stop],
-            foot_points=self.foot_points[start:stop],
+            mesh_points=None if self.mesh_points is None else self.mesh_points[start:stop],
             global_rot=None if self.global_rot is None else self.global_rot[start:stop],
             params=None if self.params is None else self.params.slice(start, stop),
             truth=None if self.truth is None else self.truth.slice(start, stop),
         )
+        if out.sole is not None:
+            out._share_points(self, slice(start, stop))
+        return out
+
+    def _share_points(self, other: HumanMotion, frames: slice) -> None:
+        """Take ``other``'s derived sole points of ``frames``, if it has derived them (a frame's
+        points depend on that frame's joints alone, bit for bit, so they are the ones this clip
+        would derive)."""
+        derived = other.__dict__.get("foot_points")
+        if derived is not None:
+            self.__dict__["foot_points"] = derived[frames]
 
 
 def validate_motion(motion: HumanMotion) -> HumanMotion:
@@ -148,8 +169,8 @@ def validate_motion(motion: HumanMotion) -> HumanMotion:
     if motion.joints.shape != (t, NUM_JOINTS, 3):
         raise InputError(path, f"joints have shape {motion.joints.shape}, expected ({t}, 22, 3)")
     expected_feet = (t, NUM_REGIONS, POINTS_PER_REGION, 3)
-    if motion.foot_points.shape != expected_feet:
-        raise InputError(path, f"foot points have shape {motion.foot_points.shape}, "
+    if motion.mesh_points is not None and motion.mesh_points.shape != expected_feet:
+        raise InputError(path, f"foot points have shape {motion.mesh_points.shape}, "
                                f"expected {expected_feet}")
     if t < 2:
         raise InputError(path, f"clip has {t} frame(s) at {motion.fps:g} Hz; at least 2 are needed")
@@ -158,6 +179,6 @@ def validate_motion(motion: HumanMotion) -> HumanMotion:
         frames = np.flatnonzero(bad)
         raise InputError(path, f"{bad.sum()} frame(s) with NaN/inf joint positions "
                                f"(first at frame {frames[0]})")
-    if not np.isfinite(motion.foot_points).all():
-        raise InputError(path, "NaN/inf in foot points")
+    if motion.mesh_points is not None and not np.isfinite(motion.mesh_points).all():
+        raise InputError(path, "NaN/inf in foot points")  # a sole's points are finite where the joints are
     return motion

@@ -101,13 +101,19 @@ def test_a_sole_model_clip_s_foot_points_follow_its_joints_and_cannot_be_set(mot
 
     motion = motions[0]
     moved = motion.replace(joints=motion.joints + np.float32(0.5))
+    assert "foot_points" not in moved.__dict__  # derived when first read, not when made
     assert np.allclose(moved.foot_points, motion.foot_points + np.float32(0.5), atol=1e-6)
+    assert np.array_equal(moved.slice(3, 9).foot_points, moved.foot_points[3:9])
+    assert np.shares_memory(moved.replace(clip_id="renamed").foot_points, moved.foot_points)  # not derived again
     with pytest.raises(ValueError, match="come from its sole model"):
-        motion.replace(foot_points=motion.foot_points + 1.0)
+        motion.replace(mesh_points=motion.foot_points + 1.0)
     with pytest.raises(ValueError, match="come from its sole model"):
-        motion.replace(joints=motion.joints, foot_points=motion.foot_points)
+        motion.replace(joints=motion.joints, mesh_points=motion.foot_points)
     bare = motion.replace(sole=None)  # points without a sole model or body-model parameters
-    assert np.array_equal(bare.replace(foot_points=motion.foot_points + 1.0).foot_points, motion.foot_points + 1.0)
+    assert np.array_equal(bare.mesh_points, motion.foot_points)
+    assert np.array_equal(bare.replace(mesh_points=motion.foot_points + 1.0).foot_points, motion.foot_points + 1.0)
+    with pytest.raises(ValueError, match="has both mesh foot points and a sole"):
+        dataclasses.replace(motion, mesh_points=motion.foot_points)
     with pytest.raises(ValueError, match=f"{motion.source_file}: a positional clip needs its sole model"):
         filter_motion(bare, FilterConfig())
 

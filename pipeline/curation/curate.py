@@ -102,7 +102,7 @@ def shift_to_ground(motion: HumanMotion, ground: float, sole: Sole | None = None
         return motion.replace(joints=joints, params=params, sole=motion.sole if sole is None else sole)
     feet = motion.foot_points.copy()
     feet[..., 2] -= ground
-    return motion.replace(joints=joints, foot_points=feet, params=params)
+    return motion.replace(joints=joints, mesh_points=feet, params=params)
 
 
 def curate_clip(motion: HumanMotion, cfg: CurationConfig, pose_fn: PoseFn | None = None) -> CuratedClip:

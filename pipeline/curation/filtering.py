@@ -68,7 +68,7 @@ def filter_motion(motion: HumanMotion, cfg: FilterConfig, pose_fn: PoseFn | None
             raise ValueError(f"{motion.source_file}: filtering SMPL parameters needs the body model")
         params = filter_params(motion.params, motion.fps, cfg)
         posed = pose_fn(params)
-        return motion.replace(joints=posed.joints, foot_points=posed.foot_points,
+        return motion.replace(joints=posed.joints, mesh_points=posed.foot_points,
                               global_rot=posed.global_rot, params=params)
     if motion.sole is None:
         raise ValueError(f"{motion.source_file}: a positional clip needs its sole model to be filtered")

@@ -90,7 +90,7 @@ def motion_columns(motions: Sequence[HumanMotion]) -> dict[str, pa.Array]:
         "source_fps": pa.array([m.source_fps for m in motions], pa.float64()),
         "num_frames": pa.array([m.num_frames for m in motions], pa.int32()),
         "joints": frames_column([m.joints for m in motions], NUM_JOINTS * 3),
-        "foot_points": frames_column([None if m.sole is not None else m.foot_points for m in motions],
+        "foot_points": frames_column([m.mesh_points for m in motions],
                                      NUM_REGIONS * POINTS_PER_REGION * 3),
         "sole": _sole_column([m.sole for m in motions]),
         "global_rot": frames_column([m.global_rot for m in motions], NUM_JOINTS * 4),
@@ -157,7 +157,7 @@ def table_to_motions(table: pa.Table, id_column: str = "clip_id") -> list[HumanM
         clip_feet = None if sole is not None or feet[i] is None else feet[i].reshape(t, NUM_REGIONS, POINTS_PER_REGION, 3)
         out.append(HumanMotion(
             clip_id=plain[id_column][i], source_file=plain["source_file"][i], fps=plain["fps"][i],
-            source_fps=plain["source_fps"][i], joints=clip_joints, foot_points=clip_feet, sole=sole,
+            source_fps=plain["source_fps"][i], joints=clip_joints, mesh_points=clip_feet, sole=sole,
             global_rot=None if rot[i] is None else rot[i].reshape(t, NUM_JOINTS, 4),
             params=params, body_model=plain["body_model"][i], truth=truth,
         ))

@@ -183,7 +183,7 @@ def pose_params(clip_id: str, path: str, params: SmplParams, source_fps: float, 
         raise InputError(path, upright.message)
     return validate_motion(HumanMotion(
         clip_id=clip_id, source_file=path, fps=fps, source_fps=source_fps, joints=posed.joints,
-        foot_points=posed.foot_points, global_rot=posed.global_rot, params=params,
+        mesh_points=posed.foot_points, global_rot=posed.global_rot, params=params,
         body_model=body.name, checks=(upright,),
     ))
 
