@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pipeline.rotations import cross
 from pipeline.skeleton import JOINT_INDEX, NUM_REGIONS, POINTS_PER_REGION
 
 _ROWS = POINTS_PER_REGION // 2
@@ -98,11 +99,6 @@ def _grid(model: SoleModel) -> tuple[np.ndarray, np.ndarray]:
     return along, lateral
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross products of component-first vectors (3, ...)."""
-    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
 def foot_axes(
     ankle: np.ndarray, toe: np.ndarray, knee: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -117,10 +113,10 @@ def foot_axes(
     norm = np.sqrt(x[0] * x[0] + x[1] * x[1])
     weak = norm < 0.2  # foot axis near vertical: the knee gives the lateral direction
     if weak.any():
-        lateral[:, weak] = _cross(knee[:, weak] - ankle[:, weak], x[:, weak])
+        lateral[:, weak] = cross(knee[:, weak] - ankle[:, weak], x[:, weak], axis=0)
         norm = np.sqrt(lateral[0] * lateral[0] + lateral[1] * lateral[1] + lateral[2] * lateral[2])
     y = lateral / np.maximum(norm, 1e-12)
-    return x, y, _cross(x, y), length
+    return x, y, cross(x, y, axis=0), length
 
 
 def sole_points(

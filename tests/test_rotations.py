@@ -81,3 +81,14 @@ def test_times_constant_is_the_matrix_product(rng):
     got = R.times_constant(stack[..., :2, :], wide)
     assert got.shape == (25, 4, 2, 5)
     assert np.allclose(got, stack[..., :2, :] @ wide, rtol=0, atol=1e-12)
+
+
+def test_cross_and_dot_are_numpy_s_bit_for_bit_along_either_axis(rng):
+    a, b = rng.normal(size=(50, 4, 3)), rng.normal(size=(50, 4, 3))
+    assert np.array_equal(R.cross(a, b), np.cross(a, b))
+    assert np.array_equal(R.cross(a, b[0, 0]), np.cross(a, b[0, 0]))  # broadcast
+    first = R.cross(np.moveaxis(a, -1, 0), np.moveaxis(b, -1, 0), axis=0)
+    assert first.shape == (3, 50, 4) and np.array_equal(np.moveaxis(first, 0, -1), np.cross(a, b))
+    assert np.array_equal(R.dot(a, b), np.sum(a * b, axis=-1))
+    with pytest.raises(ValueError, match="axis 0 or -1"):
+        R.cross(a, b, axis=1)

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pipeline.rotations import cross, dot
 from pipeline.skeleton import JOINT_INDEX, NUM_JOINTS
 
 
@@ -46,7 +47,7 @@ def heading_axes(psi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def rotate_about(v: np.ndarray, axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Rodrigues rotation of vectors v (T, 3) about unit axes (T, 3) by angles (T,)."""
     c, s = np.cos(angle)[..., None], np.sin(angle)[..., None]
-    return v * c + np.cross(axis, v) * s + axis * np.sum(axis * v, -1, keepdims=True) * (1 - c)
+    return v * c + cross(axis, v) * s + axis * dot(axis, v)[..., None] * (1 - c)
 
 
 def knee_positions(hip: np.ndarray, ankle: np.ndarray, bend_dir: np.ndarray, thigh: float,
@@ -59,7 +60,7 @@ def knee_positions(hip: np.ndarray, ankle: np.ndarray, bend_dir: np.ndarray, thi
     d = np.clip(dist, abs(thigh - shin) + 1e-6, thigh + shin - 1e-6)
     along = (thigh**2 - shin**2 + d**2) / (2 * d)
     radius = np.sqrt(np.maximum(thigh**2 - along**2, 0.0))
-    n = bend_dir - e * np.sum(bend_dir * e, -1, keepdims=True)
+    n = bend_dir - e * dot(bend_dir, e)[..., None]
     n = n / np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-9)
     return hip + along * e + radius * n
 
@@ -134,7 +135,7 @@ def assemble(pelvis: np.ndarray, heading: np.ndarray, upper: UpperBody, ankles: 
     t_up = rotate_about(up.copy(), t_left, upper.lean)
     t_fwd = rotate_about(t_fwd, t_left, upper.lean)
     t_up = rotate_about(t_up, t_fwd, upper.roll)
-    t_left = np.cross(t_up, t_fwd)
+    t_left = cross(t_up, t_fwd)
     spine1 = pelvis + body.spine1 * t_up
     spine2 = spine1 + body.spine2 * t_up
     spine3 = spine2 + body.spine3 * t_up
@@ -148,10 +149,10 @@ def assemble(pelvis: np.ndarray, heading: np.ndarray, upper: UpperBody, ankles: 
         # arm hanging down, swung forward (flexion about the lateral axis) and out (abduction)
         arm = rotate_about(-t_up, t_left, -upper.shoulder_flex[:, k])
         arm = rotate_about(arm, t_fwd, sign * upper.shoulder_abduct[:, k])
-        hinge = np.cross(arm, t_left)
+        hinge = cross(arm, t_left)
         hinge = np.where(np.linalg.norm(hinge, axis=-1, keepdims=True) < 1e-6, t_fwd, hinge)
         hinge = hinge / np.linalg.norm(hinge, axis=-1, keepdims=True)
-        forearm = rotate_about(arm, np.cross(arm, hinge), upper.elbow_flex[:, k])
+        forearm = rotate_about(arm, cross(arm, hinge), upper.elbow_flex[:, k])
         elbow = shoulder + body.upper_arm * arm
         joints[:, j[f"{side}_collar"]] = collar
         joints[:, j[f"{side}_shoulder"]] = shoulder
