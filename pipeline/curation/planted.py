@@ -44,26 +44,33 @@ def horizontal_speed(points: np.ndarray, fps: float) -> np.ndarray:
     return np.linalg.norm(np.gradient(points[..., :2], axis=0), axis=-1) * fps
 
 
+def _region_tracks(joints: np.ndarray, fps: float, cfg: PlantedConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Each region's joint height (T, 4) and whether it is slow (T, 4)."""
+    region = joints[:, list(REGION_JOINTS)].astype(np.float64)  # (T, 4, 3)
+    return region[..., 2], horizontal_speed(region, fps) < cfg.speed_max
+
+
+def _stance(height: np.ndarray, slow: np.ndarray, cfg: PlantedConfig) -> np.ndarray:
+    out = np.full(height.shape[1], np.nan)
+    for r in range(height.shape[1]):
+        if slow[:, r].any():
+            out[r] = np.percentile(height[slow[:, r], r], cfg.stance_percentile)
+    return out
+
+
 def stance_heights(joints: np.ndarray, fps: float, cfg: PlantedConfig) -> np.ndarray:
     """Stance height (4,) of each region's joint in a clip (joints (T, 22, 3)); NaN where the
     joint is never slow."""
-    region = joints[:, list(REGION_JOINTS)].astype(np.float64)  # (T, 4, 3)
-    slow = horizontal_speed(region, fps) < cfg.speed_max
-    out = np.full(len(REGION_JOINTS), np.nan)
-    for r in range(len(REGION_JOINTS)):
-        if slow[:, r].any():
-            out[r] = np.percentile(region[slow[:, r], r, 2], cfg.stance_percentile)
-    return out
+    return _stance(*_region_tracks(joints, fps, cfg), cfg)
 
 
 def planted_labels(joints: np.ndarray, fps: float, cfg: PlantedConfig,
                    stance: np.ndarray | None = None) -> np.ndarray:
     """Planted labels (T, 4) [LH, LT, RH, RT] of a clip (joints (T, 22, 3)); ``stance`` (4,) from
     :func:`stance_heights` of the whole clip when ``joints`` is a part of it."""
-    region = joints[:, list(REGION_JOINTS)].astype(np.float64)
-    heights = stance_heights(joints, fps, cfg) if stance is None else np.asarray(stance, dtype=np.float64)
-    near = region[..., 2] - heights <= cfg.height_tolerance  # NaN stance compares False
-    return near & (horizontal_speed(region, fps) < cfg.speed_max)
+    height, slow = _region_tracks(joints, fps, cfg)
+    heights = _stance(height, slow, cfg) if stance is None else np.asarray(stance, dtype=np.float64)
+    return (height - heights <= cfg.height_tolerance) & slow  # NaN stance compares False
 
 
 def label_agreement(labels: np.ndarray, reference: np.ndarray) -> dict[str, float | int | None]:
