@@ -21,8 +21,8 @@ paper's 22 vertices per region):
 are flat while planted); with too few such frames the documented default is used. Curation may
 then move each region down by a per-clip offset (:mod:`pipeline.curation.sole_calibration`).
 A clip's :class:`Sole` (the model, ``theta0`` per foot, the offsets) makes its foot points a
-pure function of its joints: the tables store the sole, not the 264 numbers per frame, and the
-points are derived on read (:mod:`pipeline.io.tables`). All lengths are metres, the frame is
+pure function of its joints: the tables store the sole, not the 264 numbers per frame, and a
+clip derives its points when they are first read (:class:`pipeline.motion.HumanMotion`). All lengths are metres, the frame is
 Z-up.
 """
 
@@ -124,7 +124,7 @@ def sole_points(
     model: SoleModel,
 ) -> np.ndarray:
     """Heel and toe point sets (T, F, 2, 22, 3) float32 of feet given their joints, each
-    **component first and foot first**, (3, F, T) float64 in C order (as :func:`foot_joints`
+    **component first and foot first**, (3, F, T) float64 with frames innermost (as :func:`foot_joints`
     gives them: numpy lays a result out as its operands are, so every array here keeps long inner
     loops over frames).
 
@@ -160,7 +160,7 @@ _FEET = np.array([[JOINT_INDEX[f"{side}_{joint}"] for side in ("left", "right")]
 
 def foot_joints(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Knees, ankles and toes of the left and right foot of SMPL joints (T, 22, 3), each
-    component first and foot first: (3, 2, T) float64 in C order."""
+    component first and foot first: (3, 2, T) float64, frames innermost (views of one C-ordered array)."""
     feet = np.ascontiguousarray(joints[:, _FEET].transpose(3, 1, 2, 0), dtype=np.float64)  # (3, 3 joints, 2, T)
     return feet[:, 0], feet[:, 1], feet[:, 2]
 

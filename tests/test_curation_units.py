@@ -139,8 +139,6 @@ def test_base_of_support_distance():
     assert np.allclose(support_distance(np.array([[1.5, 0.3]]), line), 0.3)
 
 
-
-
 def test_region_centroids_are_the_mean_of_each_region_s_points(motions_dir, options):
     """On a real clip's sole points (float32, as stored) and on float64 mesh-like points."""
     from pipeline.readers.positional import read_bvh_motion
@@ -151,7 +149,9 @@ def test_region_centroids_are_the_mean_of_each_region_s_points(motions_dir, opti
     assert np.abs(got - feet.astype(np.float64).mean(axis=-2)).max() < 1e-6
     scattered = np.random.default_rng(5).normal(size=(7, 4, 13, 3))
     assert np.allclose(region_centroids(scattered), scattered.mean(axis=-2), rtol=0, atol=1e-14)
-    assert np.allclose(region_centroids(scattered[..., ::2, :]), scattered[..., ::2, :].mean(axis=-2), atol=1e-14)
+    assert np.allclose(region_centroids(scattered[..., ::2, :]), scattered[..., ::2, :].mean(axis=-2), rtol=0,
+                       atol=1e-14)
+
 
 def _hull_distance(point: np.ndarray, corners: np.ndarray) -> float:
     """Distance of a 2-D point to the convex hull of ``corners`` by scipy's hull: 0 inside (all

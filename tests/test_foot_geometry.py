@@ -103,4 +103,5 @@ def test_sole_points_are_the_sole_model_written_out_frame_by_frame(motions_dir, 
     got = sole.points(joints)
     assert got.dtype == np.float32 and got.shape == (joints.shape[0], 4, 22, 3)
     assert np.abs(got - _points_by_the_rule(joints, sole)).max() < 2e-6
-    assert np.array_equal(sole.points(joints[1:4]), got[1:4])  # frame by frame, bit for bit
+    assert np.array_equal(sole.points(joints[1:4]), got[1:4])  # frame by frame, bit for bit,
+    assert np.array_equal(sole.points(joints[3:]), got[3:])  # with and without near-vertical feet

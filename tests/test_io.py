@@ -100,10 +100,14 @@ def test_a_sole_model_clip_s_foot_points_follow_its_joints_and_cannot_be_set(mot
     from pipeline.curation.filtering import FilterConfig, filter_motion
 
     motion = motions[0]
+    points = motion.foot_points  # derived now, if no earlier test read them: a copy must not keep them
     moved = motion.replace(joints=motion.joints + np.float32(0.5))
     assert "foot_points" not in moved.__dict__  # derived when first read, not when made
-    assert np.allclose(moved.foot_points, motion.foot_points + np.float32(0.5), atol=1e-6)
-    assert np.array_equal(moved.slice(3, 9).foot_points, moved.foot_points[3:9])
+    assert np.allclose(moved.foot_points, points + np.float32(0.5), atol=1e-6)
+    lowered = motion.replace(sole=motion.sole.calibrated(np.full(4, 0.01)))
+    assert np.allclose(lowered.foot_points[..., 2], points[..., 2] - 0.01, atol=1e-6)
+    fresh = dataclasses.replace(moved, joints=moved.joints[3:9])  # a clip of those frames alone
+    assert np.array_equal(moved.slice(3, 9).foot_points, fresh.foot_points)
     assert np.shares_memory(moved.replace(clip_id="renamed").foot_points, moved.foot_points)  # not derived again
     with pytest.raises(ValueError, match="come from its sole model"):
         motion.replace(mesh_points=motion.foot_points + 1.0)
