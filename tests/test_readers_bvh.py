@@ -89,6 +89,34 @@ def test_mixed_crlf_file_reads_like_lf(motions_dir, options, tmp_path):
 
 
 
+def test_motion_values_are_every_token_as_python_reads_it_in_every_layout(motions_dir, tmp_path):
+    """The motion block of a real file, as written (one frame per line), with its frames wrapped
+    over two lines, with tabs and a 'nan' token, and truncated: the values are each token's
+    ``float``, in order, or the truncation is refused with the counts."""
+    source = motions_dir / "cmu_bvh" / "131_03.bvh"
+    text = source.read_text()
+    head, motion = text.split("Frame Time:", 1)
+    frame_time, *rows = motion.splitlines()
+    rows = [r for r in rows if r.strip()]
+    expected = np.array([[float(t) for t in r.split()] for r in rows])
+    assert np.array_equal(read_bvh(source).data, expected)
+
+    def written(name: str, lines: list[str]) -> np.ndarray:
+        path = tmp_path / name
+        path.write_text(head + "Frame Time:" + frame_time + "\n" + "\n".join(lines) + "\n")
+        return read_bvh(path).data
+
+    half = len(rows[0].split()) // 2
+    wrapped = [part for r in rows for part in (" ".join(r.split()[:half]), " ".join(r.split()[half:]))]
+    assert np.array_equal(written("wrapped.bvh", wrapped), expected)
+    odd = ["\t".join(r.split()) + "  " for r in rows]
+    odd[5] = "\t".join(t if k != 3 else "nan" for k, t in enumerate(rows[5].split()))
+    got = written("odd.bvh", odd)
+    assert np.isnan(got[5, 3]) and np.array_equal(np.delete(got, 5, 0), np.delete(expected, 5, 0))
+    truncated = rows[:-1] + [" ".join(rows[-1].split()[:10])]
+    with pytest.raises(InputError, match=r"holds [0-9.]+ frames of 96 channels, header says"):
+        written("cut.bvh", truncated)
+
 def test_braces_anywhere_on_a_line_and_utf16_read_like_the_original(motions_dir, options, tmp_path):
     """Exporters that open a joint's brace on the joint's line (``ROOT Hips {``, ``JOINT
     LeftUpLeg{``), write an End Site on one line (``End Site { OFFSET 0 5 0 }``) or two closing

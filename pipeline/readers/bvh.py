@@ -12,6 +12,7 @@ axes; the skeleton map (:mod:`pipeline.readers.skeleton_map`) supplies scale and
 
 from __future__ import annotations
 
+import io
 import re
 from collections import Counter
 from collections.abc import Sequence
@@ -272,15 +273,30 @@ def read_bvh(path: str | Path) -> BvhFile:
     return BvhFile(joints, values.reshape(frames, channels), rate, ambiguous)
 
 
+def _number_grid(rows: list[str]) -> np.ndarray | None:
+    """The rows as one float64 grid when every row holds the same count of plain numbers (one
+    frame per line, as nearly every file has it), read by pandas' C parser: faster than numpy's
+    ``loadtxt``, and correctly rounded as ``float`` is. ``None`` otherwise: ragged rows (a
+    truncated last frame, frames wrapped over lines) or tokens such as ``nan``, which the caller
+    reads token by token."""
+    import pandas as pd
+
+    try:
+        grid = pd.read_csv(io.StringIO("\n".join(rows)), sep=r"\s+", header=None, dtype=np.float64,
+                           engine="c", na_filter=False).to_numpy()
+    except ValueError:  # pandas' ParserError (ragged rows) is one
+        return None
+    return grid if grid.shape[0] == len(rows) else None
+
+
 def _parse_numbers(lines: list[str], path: str) -> np.ndarray:
     """All numbers of the motion lines, in order (fast path: one frame per line)."""
     rows = [ln for ln in lines if ln.strip()]
     if not rows:
         return np.zeros(0)
-    try:
-        return np.loadtxt(rows, dtype=np.float64, ndmin=2).reshape(-1)
-    except ValueError:
-        pass  # ragged lines (a truncated last frame, frames wrapped over lines): token by token
+    grid = _number_grid(rows)
+    if grid is not None:
+        return grid.reshape(-1)
     try:
         return np.array(" ".join(rows).split(), dtype=np.float64)
     except ValueError as exc:
