@@ -22,8 +22,8 @@ are flat while planted); with too few such frames the documented default is used
 then move each region down by a per-clip offset (:mod:`pipeline.curation.sole_calibration`).
 A clip's :class:`Sole` (the model, ``theta0`` per foot, the offsets) makes its foot points a
 pure function of its joints: the tables store the sole, not the 264 numbers per frame, and a
-clip derives its points when they are first read (:class:`pipeline.motion.HumanMotion`). All lengths are metres, the frame is
-Z-up.
+clip derives its points when they are first read (:class:`pipeline.motion.HumanMotion`). All
+lengths are metres, the frame is Z-up.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from pipeline.rotations import cross
+from pipeline.rotations import cross, dot
 from pipeline.skeleton import JOINT_INDEX, NUM_REGIONS, POINTS_PER_REGION
 
 _ROWS = POINTS_PER_REGION // 2
@@ -107,14 +107,14 @@ def foot_axes(
     ankle-to-toe length (...). Component-first arrays make every step one operation over all
     frames with a long inner loop, where (..., 3) arrays loop over three numbers at a time."""
     axis = toe - ankle
-    length = np.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+    length = np.sqrt(dot(axis, axis, axis=0))
     x = axis / np.maximum(length, 1e-12)
     lateral = np.stack([-x[1], x[0], np.zeros_like(x[0])])  # up x x: horizontal
-    norm = np.sqrt(x[0] * x[0] + x[1] * x[1])
+    norm = np.sqrt(dot(lateral, lateral, axis=0))
     weak = norm < 0.2  # foot axis near vertical: the knee gives the lateral direction
     if weak.any():
         lateral[:, weak] = cross(knee[:, weak] - ankle[:, weak], x[:, weak], axis=0)
-        norm = np.sqrt(lateral[0] * lateral[0] + lateral[1] * lateral[1] + lateral[2] * lateral[2])
+        norm = np.sqrt(dot(lateral, lateral, axis=0))
     y = lateral / np.maximum(norm, 1e-12)
     return x, y, cross(x, y, axis=0), length
 
@@ -124,16 +124,16 @@ def sole_points(
     model: SoleModel,
 ) -> np.ndarray:
     """Heel and toe point sets (T, F, 2, 22, 3) float32 of feet given their joints, each
-    **component first and foot first**, (3, F, T) float64 with frames innermost (as :func:`foot_joints`
-    gives them: numpy lays a result out as its operands are, so every array here keeps long inner
-    loops over frames).
+    **component first and foot first**, (3, F, T) float64 with frames innermost (as
+    :func:`foot_joints` gives them: numpy lays a result out as its operands are, so every array
+    here keeps long inner loops over frames).
 
     ``flat_pitch`` (F,) is ``theta0`` per foot; ``offsets`` (F, 2) m move each region's points
     down; region 0 is the heel, region 1 the toe. The foot frames and each region's base point
     are computed in float64, each point ``base + along * forward + lateral * y`` in float32 in
     place (half the bytes of float64 temporaries, for the 264 numbers per frame that make the
-    bulk of the work), frame by frame: a frame's points do not
-    depend on the other frames, bit for bit.
+    bulk of the work), frame by frame: a frame's points do not depend on the other frames, bit
+    for bit.
     """
     x, y, z, length = foot_axes(ankle, toe, knee)
     c, s = np.cos(flat_pitch)[:, None], np.sin(flat_pitch)[:, None]
@@ -160,7 +160,8 @@ _FEET = np.array([[JOINT_INDEX[f"{side}_{joint}"] for side in ("left", "right")]
 
 def foot_joints(joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Knees, ankles and toes of the left and right foot of SMPL joints (T, 22, 3), each
-    component first and foot first: (3, 2, T) float64, frames innermost (views of one C-ordered array)."""
+    component first and foot first: (3, 2, T) float64, frames innermost (views of one C-ordered
+    array)."""
     feet = np.ascontiguousarray(joints[:, _FEET].transpose(3, 1, 2, 0), dtype=np.float64)  # (3, 3 joints, 2, T)
     return feet[:, 0], feet[:, 1], feet[:, 2]
 

@@ -80,21 +80,27 @@ def rotate_vector(matrices: np.ndarray, vector: np.ndarray) -> np.ndarray:
     return matrices[..., 0] * vector[0] + matrices[..., 1] * vector[1] + matrices[..., 2] * vector[2]
 
 
+def _components(v: np.ndarray, axis: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The three components of vectors whose components lie along ``axis`` (0 or -1), as views."""
+    if axis not in (0, -1):
+        raise ValueError(f"vector components along axis 0 or -1, not {axis}")
+    return (v[0], v[1], v[2]) if axis == 0 else (v[..., 0], v[..., 1], v[..., 2])
+
+
 def cross(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
     """Cross products of 3-vectors whose components lie along ``axis`` (-1: (..., 3), as
     ``np.cross``, bit for bit; 0: component first, (3, ...)), broadcast. Written out, it skips
     the axis moves ``np.cross`` makes on every call, which cost more than the products on
     arrays of a few thousand vectors."""
-    if axis not in (0, -1):
-        raise ValueError(f"cross: components along axis 0 or -1, not {axis}")
-    (a0, a1, a2), (b0, b1, b2) = ((v[0], v[1], v[2]) if axis == 0 else (v[..., 0], v[..., 1], v[..., 2])
-                                  for v in (a, b))
+    (a0, a1, a2), (b0, b1, b2) = (_components(v, axis) for v in (a, b))
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=axis)
 
 
-def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Dot products (...) of 3-vectors (..., 3), summed in ``np.sum``'s order (bit for bit)."""
-    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1] + a[..., 2] * b[..., 2]
+def dot(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Dot products of 3-vectors whose components lie along ``axis`` (-1 or 0, as in
+    :func:`cross`), summed in ``np.sum``'s order (bit for bit)."""
+    (a0, a1, a2), (b0, b1, b2) = (_components(v, axis) for v in (a, b))
+    return a0 * b0 + a1 * b1 + a2 * b2
 
 
 def times_constant(matrices: np.ndarray, constant: np.ndarray) -> np.ndarray:

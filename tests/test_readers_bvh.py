@@ -543,7 +543,7 @@ def test_a_clip_spent_lying_down_is_checked_not_refused_and_a_wrong_axis_still_i
     holds on every CMU sample) and the checks that need upright frames say they were not made;
     a short clip that stands is checked in full."""
     from pipeline.readers.skeleton_checks import (
-        STANDING_PER_CHAIN, check_and_calibrate, check_left_right, check_spine, check_units, refusals,
+        STANDING_PER_CHAIN, check_and_calibrate, check_left_right, check_spine, check_units, refusals, upright_frames,
     )
     from pipeline.rotations import rotvec_to_matrix
 
@@ -564,9 +564,13 @@ def test_a_clip_spent_lying_down_is_checked_not_refused_and_a_wrong_axis_still_i
     cut = int(0.85 * len(joints))
     (refused,) = refusals(check_and_calibrate(np.concatenate([down[:cut], flat[cut:]]), 30.0, "y")[1])
     assert refused.check == "up_axis" and "source's +z axis on 85%" in refused.message
-    assert check_left_right(down).severity == check_spine(down).severity == "warning"
-    assert abs(check_units(down).value / check_units(joints).value - 1.0) < 0.1
-    assert check_left_right(joints[:8]).severity == check_spine(joints[:8]).severity == "ok"
+    assert check_left_right(down, upright_frames(down)).severity == check_spine(down, upright_frames(down)).severity \
+        == "warning"
+    assert abs(check_units(down, upright_frames(down)).value / check_units(joints, upright_frames(joints)).value
+               - 1.0) < 0.1
+    short = joints[:8]
+    assert check_left_right(short, upright_frames(short)).severity == check_spine(short, upright_frames(short)).severity \
+        == "ok"
     chain = ("left_ankle", "left_knee", "left_hip", "pelvis", "spine1", "spine2", "spine3", "neck", "head")
     for path in sorted((motions_dir / "cmu_bvh").glob("*.bvh")):
         j = read_bvh_motion(path, path.stem, options).joints.astype(np.float64)

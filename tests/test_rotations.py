@@ -90,5 +90,8 @@ def test_cross_and_dot_are_numpy_s_bit_for_bit_along_either_axis(rng):
     first = R.cross(np.moveaxis(a, -1, 0), np.moveaxis(b, -1, 0), axis=0)
     assert first.shape == (3, 50, 4) and np.array_equal(np.moveaxis(first, 0, -1), np.cross(a, b))
     assert np.array_equal(R.dot(a, b), np.sum(a * b, axis=-1))
+    assert np.array_equal(R.dot(np.moveaxis(a, -1, 0), np.moveaxis(b, -1, 0), axis=0), np.sum(a * b, axis=-1))
     with pytest.raises(ValueError, match="axis 0 or -1"):
         R.cross(a, b, axis=1)
+    with pytest.raises(ValueError, match="axis 0 or -1"):
+        R.dot(a, b, axis=1)

@@ -85,7 +85,7 @@ def _body_axis(joints: np.ndarray) -> np.ndarray:
     return axis / np.maximum(np.linalg.norm(axis, axis=-1, keepdims=True), 1e-9)
 
 
-def _upright(joints: np.ndarray) -> np.ndarray:
+def upright_frames(joints: np.ndarray) -> np.ndarray:
     """(T,) bool: frames whose head is above the pelvis, the pelvis above the ankles, and the
     ankles-to-head direction up by more than a quarter (the up-axis check's standing frames)."""
     head, pelvis = joints[:, J["head"], 2], joints[:, J["pelvis"], 2]
@@ -138,7 +138,7 @@ def check_up_axis(joints: np.ndarray, up_axis: str, setting: str = "in the skele
                    f"the up axis is wrong ({fix})")
 
 
-#: Upright frames (:func:`_upright`) the posture-dependent checks need, or half of a shorter
+#: Upright frames (:func:`upright_frames`) the posture-dependent checks need, or half of a shorter
 #: clip's; with fewer (a clip spent lying or rolling) they measure bone lengths or are not made.
 MIN_UPRIGHT_FRAMES = 10
 #: The head joint's height over the ankles standing, per length of the ankle-to-head bone chain
@@ -147,10 +147,10 @@ STANDING_PER_CHAIN = 0.95
 _CHAIN = ("left_ankle", "left_knee", "left_hip", "pelvis", "spine1", "spine2", "spine3", "neck", "head")
 
 
-def check_units(joints: np.ndarray) -> Finding:
-    """Standing height: from the upright frames where there are enough, else from the length of
-    the ankle-to-head bone chain, which does not depend on the posture."""
-    upright = _upright(joints)
+def check_units(joints: np.ndarray, upright: np.ndarray) -> Finding:
+    """Standing height: from the ``upright`` frames (:func:`upright_frames`) where there are
+    enough, else from the length of the ankle-to-head bone chain, which does not depend on the
+    posture."""
     if _enough_upright(upright):
         frames = joints[upright]
         ankles = np.minimum(frames[:, J["left_ankle"], 2], frames[:, J["right_ankle"], 2])
@@ -170,7 +170,7 @@ def check_units(joints: np.ndarray) -> Finding:
 
 
 def _enough_upright(upright: np.ndarray) -> bool:
-    """Whether :data:`MIN_UPRIGHT_FRAMES` frames of ``upright`` (:func:`_upright`), or half of a
+    """Whether :data:`MIN_UPRIGHT_FRAMES` frames of ``upright`` (:func:`upright_frames`), or half of a
     shorter clip's, are upright."""
     return int(upright.sum()) >= min(MIN_UPRIGHT_FRAMES, max(1, len(upright) // 2))
 
@@ -184,9 +184,9 @@ def _too_few_upright(check: str, upright: np.ndarray) -> Finding | None:
                    f"not checked: the body is upright on only {int(upright.sum())} of {len(upright)} frames")
 
 
-def check_left_right(joints: np.ndarray) -> Finding:
-    """The left hip must be on the person's left, facing the way the feet point (upright frames)."""
-    upright = _upright(joints)
+def check_left_right(joints: np.ndarray, upright: np.ndarray) -> Finding:
+    """The left hip must be on the person's left, facing the way the feet point (on the
+    ``upright`` frames, :func:`upright_frames`)."""
     skipped = _too_few_upright("left_right", upright)
     if skipped:
         return skipped
@@ -204,9 +204,9 @@ def check_left_right(joints: np.ndarray) -> Finding:
                                      "left_* and right_* joints in the skeleton map"))
 
 
-def check_spine(joints: np.ndarray) -> Finding:
-    """The spine joints must rise from the pelvis to the head (upright frames)."""
-    upright = _upright(joints)
+def check_spine(joints: np.ndarray, upright: np.ndarray) -> Finding:
+    """The spine joints must rise from the pelvis to the head (on the ``upright`` frames,
+    :func:`upright_frames`)."""
     skipped = _too_few_upright("spine_order", upright)
     if skipped:
         return skipped
@@ -327,9 +327,10 @@ def check_and_calibrate(joints: np.ndarray, fps: float, up_axis: str) -> tuple[n
     findings.append(check_up_axis(joints, up_axis))
     if findings[-1].severity == "refuse":
         return joints, findings
-    findings.append(check_units(joints))
-    findings.append(check_left_right(joints))
-    findings.append(check_spine(joints))
+    upright = upright_frames(joints)
+    findings.append(check_units(joints, upright))
+    findings.append(check_left_right(joints, upright))
+    findings.append(check_spine(joints, upright))
     joints, pelvis = calibrate_pelvis(joints)
     findings.append(pelvis)
     findings.append(check_limbs(joints))
