@@ -130,6 +130,26 @@ def rotvec_to_matrix(rotvec: np.ndarray) -> np.ndarray:
     return quat_to_matrix(rotvec_to_quat(rotvec))
 
 
+def matrix_to_rotvec(matrix: np.ndarray) -> np.ndarray:
+    """Rotation vectors (..., 3), angle in [0, pi] (rad), of rotation matrices (..., 3, 3):
+    ``angle = atan2(|v|, (trace - 1) / 2)`` with ``v`` the skew part (``sin(angle)`` times the
+    axis), as accurate as :func:`matrix_to_quat` then :func:`quat_to_rotvec` and several times
+    faster. Near a half turn the skew part vanishes and loses the axis, so rotations of more
+    than 120 degrees go through the quaternion."""
+    m = np.asarray(matrix, dtype=np.float64)
+    skew = 0.5 * np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]],
+                          axis=-1)
+    cos = 0.5 * (m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2] - 1.0)
+    sin = np.linalg.norm(skew, axis=-1)
+    angle = np.arctan2(sin, cos)
+    small = sin < 1e-9
+    out = skew * np.where(small, 1.0, angle / np.where(small, 1.0, sin))[..., None]
+    far = cos < -0.5
+    if far.any():
+        out[far] = quat_to_rotvec(matrix_to_quat(m[far]))
+    return out
+
+
 def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     """Unit quaternions (..., 4) wxyz from rotation vectors (..., 3); exact and NaN-free at 0."""
     rotvec = np.asarray(rotvec, dtype=np.float64)
@@ -161,14 +181,11 @@ def quat_normalize(quat: np.ndarray) -> np.ndarray:
 def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
     """Matrices (..., 3, 3) from quaternions (..., 4) wxyz (normalised first)."""
     w, x, y, z = np.moveaxis(quat_normalize(quat), -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        axis=-2,
-    )
+    out = np.empty(w.shape + (3, 3))
+    out[..., 0, 0], out[..., 0, 1], out[..., 0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
+    out[..., 1, 0], out[..., 1, 1], out[..., 1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
+    out[..., 2, 0], out[..., 2, 1], out[..., 2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
+    return out
 
 
 def matrix_to_quat(matrix: np.ndarray) -> np.ndarray:

@@ -330,7 +330,7 @@ def test_the_band_is_as_wide_as_the_couplings():
                                                for t in range(frames - 1)]))
     assert system.half_bandwidth() == 2 * m - 1  # a dense coupling of neighbours
     two_apart = np.array([dense[t * m:(t + 1) * m, (t + 2) * m:(t + 3) * m] for t in range(frames - 2)])
-    system.add_diagonal(2, np.arange(m), np.diagonal(two_apart, axis1=1, axis2=2))
+    system.add_diagonal(2, slice(0, m), np.diagonal(two_apart, axis1=1, axis2=2))
     assert system.half_bandwidth() == 2 * m
     off_diagonal = two_apart - np.diagonal(two_apart, axis1=1, axis2=2)[..., None] * np.eye(m)
     system.add_block(2, slice(1, 3), off_diagonal[:, 1:3, 1:3])

@@ -75,6 +75,9 @@ def test_the_kept_placements_never_answer_for_other_configurations(robot):
     answer, rotations = kin.points_and_rotations(first, robot.orientation_joint)
     answer[...], rotations[...] = 0.0, 0.0  # what it returns is the caller's to change
     assert np.array_equal(kin.points(first), fresh(first))
+    kin.points(first)[...] = 0.0
+    kin.points_and_jacobians(first)[0][...] = 0.0
+    assert np.array_equal(kin.points(first), fresh(first)) and len(passes) == 7  # first[:3], then first again
 
 
 def test_point_jacobians_match_finite_differences(robot):
@@ -163,3 +166,19 @@ def test_a_joint_moves_a_point_exactly_where_point_moves_says(robot):
     held = {"g1": [], "h1_2": [f"{s}_{j}_joint" for s in ("left", "right") for j in ("elbow_roll", "wrist_pitch", "wrist_yaw")],
             "g1_29dof": [f"{s}_wrist_{a}_joint" for s in ("left", "right") for a in ("roll", "pitch", "yaw")]}
     assert sorted(n for n, m in zip(robot.joint_names, moves) if not m) == sorted(held[robot.name])
+
+
+def test_joint_jacobians_from_placements_are_pinocchio_s(robot):
+    """The world joint Jacobian stacks built from the placements equal Pinocchio's
+    ``computeJointJacobians`` at random configurations (every joint, the free-flyer's six
+    columns included)."""
+    import pinocchio as pin
+
+    rng = np.random.default_rng(2)
+    q = random_configurations(robot, 12, rng)
+    kin = Kinematics(robot)
+    ours = kin.joint_jacobians(kin._placements(q))
+    data = robot.model.createData()
+    for t in range(len(q)):
+        pin.computeJointJacobians(robot.model, data, q[t])
+        assert np.abs(ours[t] - data.J).max() < 1e-12

@@ -21,6 +21,24 @@ def test_quaternion_conversions_match_scipy_with_reordering(rng):
     assert np.allclose(Rotation.from_rotvec(back).as_matrix(), ref.as_matrix(), atol=1e-10)
 
 
+def test_matrix_to_rotvec_is_scipy_s_rotation_vector_at_every_angle(rng):
+    """Angles from 0 to a half turn, tiny ones and the 120-degree switch to the quaternion
+    included; the identity gives exactly zero."""
+    axes = rng.normal(size=(400, 3))
+    axes /= np.linalg.norm(axes, axis=-1, keepdims=True)
+    angles = np.concatenate([rng.uniform(0.0, np.pi, 300), 10.0 ** rng.uniform(-12, -3, 60),
+                             2 * np.pi / 3 + rng.uniform(-1e-6, 1e-6, 20), np.pi - 10.0 ** rng.uniform(-9, -3, 19),
+                             [np.pi]])
+    rotvec = axes * angles[:, None]
+    matrices = Rotation.from_rotvec(rotvec).as_matrix().reshape(20, 20, 3, 3)
+    ours = R.matrix_to_rotvec(matrices).reshape(-1, 3)
+    theirs = Rotation.from_matrix(matrices.reshape(-1, 3, 3)).as_rotvec()
+    half_turn = np.abs(angles - np.pi) < 1e-6  # a half turn's sign is either
+    assert np.allclose(ours[~half_turn], theirs[~half_turn], rtol=1e-9, atol=1e-12)
+    assert np.allclose(Rotation.from_rotvec(ours).as_matrix(), matrices.reshape(-1, 3, 3), atol=1e-10)
+    assert np.array_equal(R.matrix_to_rotvec(np.eye(3)), np.zeros(3))
+
+
 def test_wxyz_xyzw_reordering_round_trip(rng):
     q = R.quat_normalize(rng.normal(size=(10, 4)))
     assert np.array_equal(R.xyzw_to_wxyz(R.wxyz_to_xyzw(q)), q)

@@ -17,7 +17,6 @@ and block diagonal), not element by element.
 from __future__ import annotations
 
 import numpy as np
-from numpy.lib.stride_tricks import as_strided
 from scipy.linalg import solveh_banded
 
 
@@ -35,11 +34,12 @@ class BlockBanded:
         (entries further out must stay zero: the band leaves them out)."""
         self.reach[d] = max(self.reach[d], min(reach, self.m - 1))
 
-    def add_diagonal(self, d: int, variables: np.ndarray, values: np.ndarray, start: int = 0) -> None:
-        """``H[t, t+d][v, v] += values[t - start, i]`` for each variable ``v = variables[i]``."""
+    def add_diagonal(self, d: int, variables: slice, values: np.ndarray, start: int = 0) -> None:
+        """``H[t, t+d][v, v] += values[t - start, i]`` for each variable ``v = variables.start +
+        i`` (through a strided view of the blocks' diagonals, not a gather and scatter)."""
         self.couple(d, 0)
-        view = self.blocks[d, start:start + len(values)]
-        view[:, variables, variables] += values
+        view = self.blocks[d, start:start + len(values), variables, variables]
+        np.einsum("tii->ti", view)[...] += values
 
     def add_block(self, d: int, columns: slice, values: np.ndarray, start: int = 0) -> None:
         """``H[t, t+d][columns, columns] += values[t - start]`` (values (count, c, c))."""
@@ -68,10 +68,15 @@ class BlockBanded:
         m, frames = self.m, self.frames
         n = frames * m
         u = self.half_bandwidth()
-        ab = np.zeros((u + 1, n), order="F")
-        flat = ab.reshape(-1, order="F")  # a view: element (r, j) at j (u + 1) + r
+        ab = np.zeros((u + 1, n), order="F")  # element (r, j) at element j (u + 1) + r of its buffer
         item = ab.itemsize
         column = m * (u + 1) * item  # one frame further along the band
+
+        def view(start: int, shape: tuple[int, ...], strides: tuple[int, ...]) -> np.ndarray:
+            """A writeable view of ``ab``'s buffer from element ``start`` (``np.ndarray`` on the
+            buffer: a fraction of ``as_strided``'s cost, which a band of many views pays)."""
+            return np.ndarray(shape, dtype=ab.dtype, buffer=ab, offset=start * item, strides=strides)
+
         for d in range(self.bandwidth + 1):
             count = frames - d
             if count <= 0 or self.reach[d] < 0:
@@ -80,21 +85,16 @@ class BlockBanded:
             base = d * m * (u + 1) + u - d * m
             if d == 0:  # the upper triangle only: below the diagonal is outside the band
                 for a in range(m):
-                    view = as_strided(flat[base + a * (u + 1):], shape=(count, m - a), strides=(column, u * item),
-                                      writeable=True)
-                    view[...] = self.blocks[0, :, a, a:]
+                    view(base + a * (u + 1), (count, m - a), (column, u * item))[...] = self.blocks[0, :, a, a:]
             elif u >= (d + 1) * m - 1:
-                view = as_strided(flat[base:], shape=(count, m, m), strides=(column, item, u * item), writeable=True)
-                view[...] = self.blocks[d, :count]
+                view(base, (count, m, m), (column, item, u * item))[...] = self.blocks[d, :count]
             else:
                 reach = int(self.reach[d])
                 for k in range(-reach, reach + 1):  # entries (t, a, a + k)
                     first = max(0, -k)
                     length = m - abs(k)
-                    start = base + (first + k) * (u + 1) - k
-                    view = as_strided(flat[start:], shape=(count, length), strides=(column, (u + 1) * item),
-                                      writeable=True)
-                    view[...] = np.diagonal(self.blocks[d, :count], offset=k, axis1=1, axis2=2)
+                    view(base + (first + k) * (u + 1) - k, (count, length), (column, (u + 1) * item))[...] = \
+                        np.diagonal(self.blocks[d, :count], offset=k, axis1=1, axis2=2)
         return ab
 
     def solve(self, rhs: np.ndarray, damping: np.ndarray, band: np.ndarray | None = None) -> np.ndarray:

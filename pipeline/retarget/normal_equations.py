@@ -27,25 +27,37 @@ def _add_frames(blocks: list[FrameBlocks], system: BlockBanded, grad: np.ndarray
     grad += (jt @ residual.astype(jacobian.dtype)[..., None])[..., 0]
 
 
+def _pair_frame_rows(blocks: PairBlocks, frames: int, m: int) -> FrameBlocks:
+    """A pair term's rows as each frame sees them: frame ``t`` has the rows of the pair (t,
+    t+1) with their ``first`` Jacobian and those of the pair (t-1, t) with their ``second``,
+    on all m variables (zero off ``columns``) and zero where the pair does not exist. Their
+    products give the pair's diagonal blocks ``first^T first + second^T second`` and its
+    gradient, so they join the frame terms' batched product; only the coupling block ``first^T
+    second`` is left to :func:`_add_pair`. Not a term: its squares are not the pair's cost."""
+    rows = blocks.residual.shape[1]
+    residual = np.zeros((frames, 2 * rows))
+    residual[:-1, :rows] = blocks.residual
+    residual[1:, rows:] = blocks.residual
+    jacobian = np.zeros((frames, 2 * rows, m), dtype=blocks.first.dtype)
+    jacobian[:-1, :rows, blocks.columns] = blocks.first
+    jacobian[1:, rows:, blocks.columns] = blocks.second
+    return FrameBlocks(residual, jacobian)
+
+
 def _add_variables(blocks: VariableBlocks, system: BlockBanded, grad: np.ndarray) -> None:
-    variables = np.arange(system.m)[blocks.columns]
-    system.add_diagonal(0, variables, np.full((system.frames, len(variables)), blocks.sqrt_weight**2))
+    count = len(range(system.m)[blocks.columns])
+    system.add_diagonal(0, blocks.columns, np.full((system.frames, count), blocks.sqrt_weight**2))
     grad[:, blocks.columns] += blocks.sqrt_weight * blocks.residual
 
 
-def _add_pair(blocks: PairBlocks, system: BlockBanded, grad: np.ndarray) -> None:
-    first, second, c = blocks.first, blocks.second, blocks.columns
-    ft, st = np.swapaxes(first, 1, 2), np.swapaxes(second, 1, 2)
-    r = blocks.residual.astype(first.dtype)[..., None]
-    system.add_block(0, c, ft @ first)
-    system.add_block(0, c, st @ second, start=1)
-    system.add_block(1, c, ft @ second)
-    grad[:-1, c] += (ft @ r)[..., 0]
-    grad[1:, c] += (st @ r)[..., 0]
+def _add_pair(blocks: PairBlocks, system: BlockBanded) -> None:
+    """The coupling block ``H[t, t+1] += first^T second`` of a pair term (its diagonal blocks
+    and gradient come from :func:`_pair_frame_rows`)."""
+    system.add_block(1, blocks.columns, np.swapaxes(blocks.first, 1, 2) @ blocks.second)
 
 
 def _add_joint_rate(blocks: JointRateBlocks, system: BlockBanded, grad: np.ndarray, first_joint: int) -> None:
-    joints = np.arange(first_joint, first_joint + blocks.slope.shape[1])
+    joints = slice(first_joint, first_joint + blocks.slope.shape[1])
     square = blocks.slope**2
     system.add_diagonal(0, joints, square)
     system.add_diagonal(0, joints, square, start=1)
@@ -62,7 +74,7 @@ def _add_stencil(blocks: StencilBlocks, system: BlockBanded, grad: np.ndarray) -
     ``t - 1 + k`` meets residual ``l`` on block diagonal ``l - k`` at frame ``t - 1 + k``."""
     frames = system.frames
     weight = blocks.sqrt_weight**2
-    variables = np.arange(len(weight))
+    variables = slice(0, len(weight))
     for d in range(3):
         coeff = np.zeros((frames - d, len(weight)))
         for k in range(3 - d):
@@ -95,16 +107,18 @@ def assemble(blocks: list[Blocks], frames: int, m: int, first_joint: int,
     system = BlockBanded(frames, m, 2 if temporal else 0)
     grad = np.zeros((frames, m))
     frame_blocks = [b for b in blocks if isinstance(b, FrameBlocks)]
+    used = list(frame_blocks)
+    if temporal:
+        frame_blocks += [_pair_frame_rows(b, frames, m) for b in blocks if isinstance(b, PairBlocks)]
     if frame_blocks:
         _add_frames(frame_blocks, system, grad)
-    used = list(frame_blocks)
     for b in blocks:
         if isinstance(b, FrameBlocks) or not (temporal or isinstance(b, VariableBlocks)):
             continue
         if isinstance(b, VariableBlocks):
             _add_variables(b, system, grad)
         elif isinstance(b, PairBlocks):
-            _add_pair(b, system, grad)
+            _add_pair(b, system)
         elif isinstance(b, JointRateBlocks):
             _add_joint_rate(b, system, grad, first_joint)
         elif isinstance(b, StencilBlocks):

@@ -51,7 +51,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from pipeline.rotations import matrix_to_quat, quat_to_rotvec
+from pipeline.rotations import matrix_to_rotvec
 
 if TYPE_CHECKING:
     from pipeline.retarget.physink import Iterate, Problem
@@ -175,9 +175,11 @@ def bone_direction(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -
     u, norm = _unit(bone)
     sw = np.sqrt(weight)
     du = None
-    if dbone is not None:  # d unit(b) = (I - u u^T) db / |b|: one (3, 3) product per bone
-        projector = (np.eye(3) - u[..., :, None] * u[..., None, :]) * (sw / norm)[..., None]
-        du = projector.astype(dbone.dtype) @ dbone
+    if dbone is not None:  # d unit(b) = (I - u u^T) db / |b| = (db - u (u . db)) / |b|
+        unit = u.astype(dbone.dtype)
+        along = np.einsum("tbk,tbkc->tbc", unit, dbone)  # u . db per column (T, B, c)
+        du = dbone - unit[..., :, None] * along[..., None, :]
+        du *= (sw / norm).astype(dbone.dtype)[..., None]
     return FrameBlocks(_rows((u - problem.targets.bone_units) * sw), _jac_rows(du))
 
 
@@ -279,7 +281,7 @@ def smooth_rotation(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) 
     if problem.frames < 3 or not weight:
         return None
     rel = np.swapaxes(it.x.root_rot[:-1], -1, -2) @ it.x.root_rot[1:]  # (T-1, 3, 3)
-    omega = quat_to_rotvec(matrix_to_quat(rel))
+    omega = matrix_to_rotvec(rel)
     sw = np.sqrt(weight)
     residual = (omega[1:] - omega[:-1]) * sw
     if it.jacobians is None:
