@@ -16,7 +16,9 @@ quality on this machine; they are never part of the tests.
 * ``parquet``: what the stored layout of per-frame arrays costs ingest and curation, against
   layouts that keep the same values (:mod:`pipeline.bench.parquet`);
 * ``floating``: the contact frames where PhySINK leaves a sole above the floor, with the
-  target, hip and joint-limit figures that explain them (:mod:`pipeline.bench.floating`).
+  target, hip and joint-limit figures that explain them (:mod:`pipeline.bench.floating`);
+* ``compare``: any of the above at a base commit and at the working tree, alternated, with the
+  ratio of their mean speeds (:mod:`pipeline.bench.compare`).
 """
 
 from __future__ import annotations
@@ -26,10 +28,10 @@ import json
 import os
 import sys
 
-from pipeline.bench import curation, dialect, floating, parquet, profile, retarget, scale, sim
+from pipeline.bench import compare, curation, dialect, floating, parquet, profile, retarget, scale, sim
 
 BENCHMARKS = {"curation": curation, "retarget": retarget, "sim": sim, "scale": scale, "dialect": dialect,
-              "profile": profile, "floating": floating, "parquet": parquet}
+              "profile": profile, "floating": floating, "parquet": parquet, "compare": compare}
 
 
 def main(argv: list[str]) -> None:
