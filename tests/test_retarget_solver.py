@@ -128,19 +128,23 @@ SMOOTH_TERMS = sorted(set(TERMS) - {"penetration", "feasibility_velocity"})
 
 @pytest.mark.parametrize("robot", ["g1", "h1_2"])
 @pytest.mark.parametrize("term", SMOOTH_TERMS)
-def test_gauss_newton_matrix_matches_finite_differences(request, robot, term):
+@pytest.mark.parametrize("temporal", [True, False], ids=["banded", "frame_wise"])
+def test_gauss_newton_matrix_matches_finite_differences(request, robot, term, temporal):
     """The assembled banded H = J^T J of each term: d^T H d against |J d|^2 with J d from
     central differences of the term's residuals (IRLS weights held), along random directions;
-    every frame and block diagonal enters (the direction moves every variable of every frame)."""
+    every frame and block diagonal enters (the direction moves every variable of every frame).
+    Frame-wise (``temporal`` off) H holds the frame terms alone: a term that couples frames
+    adds nothing to it."""
     rt = request.getfixturevalue(robot)
     targets, x0 = _standing(rt)
     x = _perturbed(x0, np.random.default_rng(5), 0.05)
     problem = Problem(rt.robot, rt.kin, targets, TERMS[term], SolverSettings())
-    lin = problem.linearize(x)
+    lin = problem.linearize(x, temporal)
 
     def residuals(step: np.ndarray) -> np.ndarray:
         it = problem.iterate(problem.apply(x, step), jacobians=False)
-        return np.concatenate([b.residual.ravel() for b in problem.blocks(it, lin.reweighting, True).values()])
+        blocks = problem.blocks(it, lin.reweighting, temporal).values()
+        return np.concatenate([b.residual.ravel() for b in blocks] or [np.zeros(0)])
 
     rng = np.random.default_rng(6)
     for _ in range(3):
@@ -149,6 +153,31 @@ def test_gauss_newton_matrix_matches_finite_differences(request, robot, term):
         jd = (residuals(eps * direction) - residuals(-eps * direction)) / (2 * eps)
         numeric, analytic = jd @ jd, direction @ lin.system.matvec(direction)
         assert abs(numeric - analytic) <= 1e-6 * max(1.0, numeric), (term, numeric, analytic)
+
+
+def test_frame_wise_assembly_leaves_out_every_coupled_term(g1):
+    """Assembled without ``temporal``, the terms that couple frames (the skate pairs, whose
+    diagonal blocks otherwise join the frame product, the joint-speed hinge, the smoothness
+    stencils) add nothing: the system and gradient are those of the frame terms alone."""
+    from pipeline.retarget.normal_equations import assemble
+    from pipeline.retarget.terms import FrameBlocks, VariableBlocks, irls_weights
+
+    targets, x0 = _standing(g1)
+    x = _perturbed(x0, np.random.default_rng(7), 0.05)
+    x.joints[1::2] += 0.5  # joint speeds over their limits
+    physink = build(RetargetConfig, OmegaConf.to_container(compose([]).retarget, resolve=True)).weights("physink")
+    problem = Problem(g1.robot, g1.kin, targets, physink, SolverSettings())
+    it = problem.iterate(x, jacobians=True)
+    every = list(problem.blocks(it, irls_weights(problem, it), temporal=True).values())
+    own = [b for b in every if isinstance(b, (FrameBlocks, VariableBlocks))]
+    assert len(own) < len(every)
+    frames, m = problem.frames, problem.vars_per_frame
+    cost, system, grad = assemble(every, frames, m, 6, temporal=False)
+    cost_own, system_own, grad_own = assemble(own, frames, m, 6, temporal=False)
+    assert cost == cost_own and np.array_equal(grad, grad_own)
+    assert np.array_equal(system.blocks, system_own.blocks)
+    banded = assemble(every, frames, m, 6, temporal=True)
+    assert not np.array_equal(banded[1].blocks[0], system.blocks[0])  # they do enter when temporal
 
 
 def test_banded_solve_equals_dense():

@@ -5,34 +5,47 @@ alternated, so that a shared machine's slow spells fall on both alike.
 ik,physink`` checks ``REV`` out into a temporary git worktree and runs the benchmark there and
 here in turn (base first), ``--runs`` times each, every run in a fresh process with the same
 interpreter, environment and shared data (``$PHUMA_SHARED``, default ``../shared``, resolved
-here). The speed figures of every run (:func:`speeds`), their means and the ratio of the means
-(working tree over base) are printed and written with ``--json``; so are the other numeric
-figures that differ between the two (quality that moved), from the first run of each.
+here), its working directory the tree it measures and ``PYTHONPATH`` that tree alone (so a
+relative path among the benchmark's arguments names a file of that tree). A figure counts
+when every run has it. The timed figures of every run (:func:`timed_figures`: speeds of ``retarget`` and
+``curation``, milliseconds and call counts of ``profile``), their means and the ratio of the
+means (working tree over base: above 1 is faster for a speed, below 1 for a time) are printed
+and written with ``--json``; so are the other numeric figures that differ between the two
+(quality that moved), from the first run of each.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from pipeline.bench import machine
 
-#: Leaf names that are speeds (higher is faster), by benchmark.
-SPEED_KEYS = {"retarget": ("frames_per_second_per_core", "ik_ratio"),
-              "curation": ("fps_out_per_core", "ingest_fps_out", "curate_fps_out")}
-#: Parts of leaf names that mark timings and run bookkeeping, never compared as figures.
-TIMING_WORDS = ("second", "fps", "ratio", "rss", "speedup", "repeats")
+#: Which dotted keys of a benchmark's JSON are its timed figures.
+TIMED: dict[str, Callable[[str], bool]] = {
+    "retarget": lambda key: key.rsplit(".", 1)[-1] in ("frames_per_second_per_core", "ik_ratio")
+    and ".by_source." not in key,
+    "curation": lambda key: key.rsplit(".", 1)[-1] in ("fps_out_per_core", "ingest_fps_out", "curate_fps_out"),
+    "profile": lambda key: key.startswith(("ms_per_iteration", "calls_per_chunk.")),
+}
+#: Words of leaf names (split at "_") that mark timings and run bookkeeping, never compared as
+#: figures: ``ingest_s``, ``frames_per_second_per_core``, ``ik_ratio``, ``peak_rss_mb``, ...
+TIMING_WORDS = frozenset({"s", "ms", "second", "seconds", "fps", "ratio", "rss", "speedup", "share", "repeats"})
 
 
-def _is_timing(key: str) -> bool:
+def _is_timing(benchmark: str, key: str) -> bool:
+    """Whether ``key`` is a timing of ``benchmark``: a key :data:`TIMED` names, the machine's
+    description, or a leaf with a timing word (whole words: ``non_penetration`` is quality)."""
     leaf = key.rsplit(".", 1)[-1]
-    return key.startswith("machine.") or leaf.endswith("_s") or any(word in leaf for word in TIMING_WORDS)
+    return (TIMED.get(benchmark, lambda k: False)(key) or key.startswith("machine.")
+            or bool(TIMING_WORDS & set(leaf.split("_"))))
 
 
 def flatten(value: Any, prefix: str = "") -> dict[str, float]:
@@ -51,23 +64,25 @@ def flatten(value: Any, prefix: str = "") -> dict[str, float]:
     return out
 
 
-def speeds(benchmark: str, result: dict[str, Any]) -> dict[str, float]:
-    """The speed figures of one run (per source or robot and method, not per source within)."""
-    names = SPEED_KEYS.get(benchmark, ())
-    return {k: v for k, v in flatten(result).items()
-            if k.rsplit(".", 1)[-1] in names and ".by_source." not in k}
+def timed_figures(benchmark: str, result: dict[str, Any]) -> dict[str, float]:
+    """The timed figures of one run (:data:`TIMED`; none for a benchmark it does not name)."""
+    timed = TIMED.get(benchmark, lambda key: False)
+    return {k: v for k, v in flatten(result).items() if timed(k)}
 
 
-def moved(base: dict[str, Any], new: dict[str, Any], tolerance: float = 1e-9) -> dict[str, tuple[float, float]]:
-    """The non-timing figures that differ between two runs by more than ``tolerance``
-    (relative), as (base, new)."""
+def moved(benchmark: str, base: dict[str, Any], new: dict[str, Any],
+          tolerance: float = 1e-9) -> dict[str, tuple[float, float]]:
+    """The figures other than timings (:func:`_is_timing`) that differ between two runs of
+    ``benchmark`` by more than ``tolerance`` (relative), or are NaN in one run only, as (base,
+    new)."""
     a, b = flatten(base), flatten(new)
     out = {}
     for key in sorted(set(a) & set(b)):
-        if _is_timing(key):
+        if _is_timing(benchmark, key):
             continue
-        if abs(a[key] - b[key]) > tolerance * max(abs(a[key]), abs(b[key]), 1e-300):
-            out[key] = (a[key], b[key])
+        x, y = a[key], b[key]
+        if math.isnan(x) != math.isnan(y) or abs(x - y) > tolerance * max(abs(x), abs(y), 1e-300):
+            out[key] = (x, y)
     return out
 
 
@@ -88,7 +103,9 @@ def _run(tree: Path, argv: list[str], out: Path, env: dict[str, str]) -> dict[st
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
-    argv = [a for a in args.benchmark if a != "--"]
+    argv = args.benchmark[1:] if args.benchmark[:1] == ["--"] else list(args.benchmark)
+    if args.runs < 1:
+        raise SystemExit(f"compare: --runs must be at least 1, not {args.runs}")
     if not argv:
         raise SystemExit("compare: name the benchmark to run after '--', e.g. -- retarget --robots g1")
     if any(a == "--json" or a.startswith("--json=") for a in argv):
@@ -106,8 +123,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                     print(f"compare: run {i + 1} of {args.runs}, {label} ({tree})", flush=True)
                     runs[label].append(_run(tree, argv, Path(tmp) / f"{label}_{i}.json", env))
         finally:
-            _git("worktree", "remove", "--force", str(worktree))
-    figures = {label: [speeds(argv[0], r) for r in results] for label, results in runs.items()}
+            removed = subprocess.run(["git", "worktree", "remove", "--force", str(worktree)], capture_output=True,
+                                     text=True)
+            if removed.returncode:
+                print(f"compare: could not remove the worktree {worktree}: {removed.stderr.strip()} "
+                      "(`git worktree prune` clears it)", file=sys.stderr)
+    figures = {label: [timed_figures(argv[0], r) for r in results] for label, results in runs.items()}
     table = {}
     for key in sorted(figures["base"][0]):
         base = [f[key] for f in figures["base"] if key in f]
@@ -118,13 +139,13 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                           "ratio": mean_new / mean_base if mean_base else float("nan")}
             print(f"{key:60s} base {' '.join(f'{v:9.2f}' for v in base)}  new {' '.join(f'{v:9.2f}' for v in new)}"
                   f"  means {mean_base:9.2f} -> {mean_new:9.2f} ({table[key]['ratio']:.3f}x)")
-    changed = moved(runs["base"][0], runs["new"][0])
+    changed = moved(argv[0], runs["base"][0], runs["new"][0])
     print(f"figures that differ between base and new (first runs): {len(changed)}")
     for key, (a, b) in list(changed.items())[:args.show_moved]:
         print(f"  {key}: {a:.6g} -> {b:.6g}")
     return {"benchmark": "compare", "machine": machine(), "base": base_commit,
             "new": _git("rev-parse", "HEAD") + (" + working tree changes" if _git("status", "--porcelain") else ""),
-            "compared": argv, "runs": args.runs, "speeds": table,
+            "compared": argv, "runs": args.runs, "timed": table,
             "moved": {k: {"base": a, "new": b} for k, (a, b) in changed.items()}, "results": runs}
 
 

@@ -35,8 +35,8 @@ class BlockBanded:
         self.reach[d] = max(self.reach[d], min(reach, self.m - 1))
 
     def add_diagonal(self, d: int, variables: slice, values: np.ndarray, start: int = 0) -> None:
-        """``H[t, t+d][v, v] += values[t - start, i]`` for each variable ``v = variables.start +
-        i`` (through a strided view of the blocks' diagonals, not a gather and scatter)."""
+        """``H[t, t+d][v, v] += values[t - start, i]`` for each variable ``v = range(m)[variables][i]``
+        (through a strided view of the blocks' diagonals, not a gather and scatter)."""
         self.couple(d, 0)
         view = self.blocks[d, start:start + len(values), variables, variables]
         np.einsum("tii->ti", view)[...] += values

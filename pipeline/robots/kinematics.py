@@ -1,6 +1,7 @@
 """Positions and Jacobians of a robot's named points over whole trajectories, from Pinocchio.
 
-Per configuration, Pinocchio's algorithms fill contiguous matrices that are read in one piece:
+Per configuration, one Pinocchio call fills a contiguous matrix that is read in one piece, and
+the rest follows from it in numpy:
 
 * joint placements from ``computeStaticRegressor``, whose (3, 4 (njoints - 1)) result is, joint
   by joint, ``[translation, rotation] / total mass`` of the joint frames in the world (the
@@ -11,8 +12,8 @@ Per configuration, Pinocchio's algorithms fill contiguous matrices that are read
   placements in numpy, vectorised over frames (:meth:`Kinematics.joint_jacobians`): every joint
   below the free-flyer root has one degree of freedom (``load_robot`` refuses others), whose
   motion subspace is constant in its own frame (read once from ``computeJointJacobians``), so
-  its column is that subspace moved to the world by its placement. A per-frame
-  ``computeJointJacobians`` call costs more than the placement pass itself.
+  its column is that subspace moved to the world by its placement (a per-frame
+  ``computeJointJacobians`` loop would be a second Pinocchio pass over the frames).
 
 The points and their Jacobians follow in numpy, vectorised over frames and points: a point ``p``
 on joint ``j`` has the world Jacobian ``J_lin - [p]x J_ang`` restricted to the joints that
