@@ -172,9 +172,15 @@ def test_every_inline_command_runs_from_a_new_shell(repo):
     assert uncovered == [], f"README commands no rule checks (add one in tests/test_readme.py): {uncovered}"
     outputs: dict[str, str] = {}  # a form several commands share (a benchmark's --help) runs once
     for command in commands:
-        form = inline_form(command)
-        if form not in outputs:
-            outputs[form] = run(form, copy, env)
-        out = outputs[form]
-        options = [w.split("=")[0] for w in shlex.split(command) if w.startswith("--")]
-        assert all(o in out for o in options), (command, out[-2000:])
+        words = shlex.split(command)
+        # ``bench compare ... -- NAME ...`` runs the benchmark NAME: its options are NAME's
+        nested = words.index("--") if "--" in words and words[:3] == [".venv/bin/python", "-m", "pipeline.bench"] else None
+        parts = [words] if nested is None else [words[:nested], words[:3] + words[nested + 1:]]
+        for part in parts:
+            form = inline_form(shlex.join(part))
+            assert form is not None, command
+            if form not in outputs:
+                outputs[form] = run(form, copy, env)
+            out = outputs[form]
+            options = [w.split("=")[0] for w in part if w.startswith("--")]
+            assert all(o in out for o in options), (command, out[-2000:])
