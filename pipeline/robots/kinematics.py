@@ -76,14 +76,14 @@ class Kinematics:
             self._last_points = None
         return self._last[1]
 
-    def _kept_points(self, q: np.ndarray) -> np.ndarray:
-        """The points (T, P, 3) of the kept placements of ``q``, computed once per placement
-        pass, read-only (the public methods return copies)."""
+    def _kept(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The kept placements of ``q`` (:meth:`_placements`) and their points (T, P, 3),
+        computed once per placement pass; both read-only (the public methods return copies)."""
         placement = self._placements(q)
         if self._last_points is None:
             self._last_points = self._positions(placement)
             self._last_points.flags.writeable = False
-        return self._last_points
+        return placement, self._last_points
 
     def _placement_pass(self, q: np.ndarray) -> np.ndarray:
         """:meth:`_placements` computed: one Pinocchio pass over the configurations."""
@@ -114,7 +114,7 @@ class Kinematics:
             column = stack[:, model.idx_vs[joint]]
             placement = data.oMi[joint]
             rotation, origin = np.array(placement.rotation), np.array(placement.translation)
-            subspace.append(np.concatenate([rotation.T @ (column[:3] + np.cross(column[3:], origin)),
+            subspace.append(np.concatenate([rotation.T @ (column[:3] + cross(column[3:], origin)),
                                             rotation.T @ column[3:]]))
             index.append(model.idx_vs[joint])
         return np.array(subspace).reshape(-1, 6), np.array(index, dtype=int)
@@ -147,14 +147,14 @@ class Kinematics:
 
     def points(self, q: np.ndarray) -> np.ndarray:
         """World positions (T, P, 3) of every robot point for configurations (T, nq)."""
-        return self._kept_points(q).copy()
+        return self._kept(q)[1].copy()
 
     def points_and_rotations(self, q: np.ndarray, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """World positions (T, P, 3) of every robot point and world rotations (T, len(joints),
         3, 3) of the frames of Pinocchio ``joints`` (ids; a link's frame is its parent joint's up
         to a constant rotation), from one placement pass."""
-        points = self._kept_points(q).copy()
-        return points, np.swapaxes(self._placements(q)[:, :, np.asarray(joints) - 1, 1:], 1, 2)
+        placement, points = self._kept(q)
+        return points.copy(), np.swapaxes(placement[:, :, np.asarray(joints) - 1, 1:], 1, 2)
 
     def points_and_jacobians(self, q: np.ndarray, dtype: type = np.float64,
                              columns: np.ndarray | None = None,
@@ -168,13 +168,13 @@ class Kinematics:
         (``v = R^T dp``: the columns times ``R^T``, applied to the (6, nv) joint stacks, before
         the points multiply them)."""
         support = self.robot.point_support if columns is None else np.take(self.robot.point_support, columns, axis=1)
-        placement = self._placements(q)
+        placement, points = self._kept(q)
         stacks = self.joint_jacobians(placement).astype(dtype)
         if root_rot is not None:
             stacks[..., 0:3] = stacks[..., 0:3] @ np.swapaxes(root_rot, 1, 2).astype(dtype)
         if columns is not None:
             stacks = np.take(stacks, columns, axis=-1)
-        pos = self._kept_points(q).copy()
+        pos = points.copy()
         jac = point_jacobians(stacks, pos)
         jac *= support.astype(dtype)[None, :, None, :]  # a float mask multiplies twice as fast as a bool one
         return pos, jac
