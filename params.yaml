@@ -368,6 +368,7 @@ retarget:
     max_iterations: 8
     frame_iterations: 2
     tolerance: 0.003
+    predict_ratio: 0.97
     damping: 0.001
     irls_epsilon_m: 0.01
     skate_epsilon_m: 0.002

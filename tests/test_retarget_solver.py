@@ -151,7 +151,7 @@ def test_gauss_newton_matrix_matches_finite_differences(request, robot, term, te
         direction = rng.normal(size=lin.grad.shape)
         eps = 1e-6
         jd = (residuals(eps * direction) - residuals(-eps * direction)) / (2 * eps)
-        numeric, analytic = jd @ jd, direction @ lin.system.matvec(direction)
+        numeric, analytic = jd @ jd, direction @ lin.system.dense() @ direction
         assert abs(numeric - analytic) <= 1e-6 * max(1.0, numeric), (term, numeric, analytic)
 
 
@@ -394,16 +394,6 @@ def test_the_assembled_band_solves_as_the_dense_system(request, robot):
     assert np.allclose(system.solve(rhs, damping), expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())
 
 
-def test_band_matvec_equals_dense():
-    """``H @ x`` from the blocks, as the gain ratio's predicted decrease uses it."""
-    rng = np.random.default_rng(5)
-    system = BlockBanded(frames=6, m=3, bandwidth=2)
-    system.blocks[:] = rng.normal(size=system.blocks.shape)
-    system.blocks[0] += np.swapaxes(system.blocks[0], 1, 2)
-    x = rng.normal(size=18)
-    assert np.allclose(system.matvec(x), system.dense() @ x)
-
-
 class _Rosenbrock:
     """A two-residual problem (10 (x1 - x0^2), 1 - x0) over one frame whose full Gauss-Newton
     steps from far out overshoot: the curvature the linear model misses."""
@@ -457,6 +447,36 @@ def test_gain_ratio_is_one_where_the_model_is_exact():
         assert new_cost < cost and lam == damping and ratio == pytest.approx(1.0, abs=1e-9)
 
 
+class _LinearWithABound(_Linear):
+    """Linear residuals with the second variable held by a bound (active set)."""
+
+    def fixed_mask(self, x, grad):
+        return np.array([False, True])
+
+
+@pytest.mark.parametrize("problem", [_Linear(), _LinearWithABound()], ids=["free", "held"])
+@pytest.mark.parametrize("shortened", [1.0, 0.7, 0.3], ids=["full", "trust_region_0.7", "trust_region_0.3"])
+def test_the_predicted_decrease_is_the_model_s_without_a_product_with_h(problem, shortened):
+    """The step's s.H s, read off the solve (s.rhs - s.D s), is the dense matrix's, for a full
+    step, steps the trust region shortened (to ``shortened`` of the full step's largest
+    variable) and with a variable held at a bound (damped by 1e12, right-hand side zero): for
+    linear residuals the gain ratio is then 1."""
+    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, _step
+
+    x = np.array([3.0, -1.0])
+    full, *_ = _step(problem, x, 1e-2, LmSettings(max_step=100.0), True, SolveInfo())
+    max_step = 100.0 if shortened == 1.0 else shortened * np.abs(full - x).max()
+    candidate, cost, new_cost, _, ratio = _step(problem, x, 1e-2, LmSettings(max_step=max_step), True, SolveInfo())
+    step = candidate - x
+    assert np.abs(step).max() == pytest.approx(min(max_step, np.abs(full - x).max()), rel=1e-12)
+    if isinstance(problem, _LinearWithABound):
+        assert abs(step[1]) < 1e-9
+    lin = problem.linearize(x, True)
+    predicted = -(2.0 * lin.grad @ step + step @ lin.system.dense() @ step)
+    assert cost - new_cost == pytest.approx(predicted, rel=1e-9)
+    assert ratio == pytest.approx(1.0, abs=1e-9)
+
+
 @pytest.mark.parametrize("backtracks", [0, 1])
 def test_a_rejected_step_is_halved_before_the_damping_grows(backtracks):
     """From (-0.5, 1.5) at damping 1e-4 the full Gauss-Newton step of the Rosenbrock residuals
@@ -498,6 +518,57 @@ def test_levenberg_marquardt_reaches_the_minimum_with_and_without_backtracking(b
     x = banded(_Rosenbrock(), np.array([-1.5, 2.5]), 200, settings, info)
     assert np.allclose(x, [1.0, 1.0], atol=1e-5)
     assert info.rejected > 0  # the overshooting steps were there to handle
+
+
+def test_the_next_decrease_is_predicted_from_the_last_two_where_the_model_held():
+    """Linear convergence at the rate d / d_prev predicts d^2 / d_prev next: under the
+    tolerance it stops, but only after a step whose gain ratio reached ``predict_ratio``,
+    never without an earlier decrease, and never with the prediction off."""
+    from pipeline.retarget.levenberg_marquardt import LmSettings, next_decrease_is_small
+
+    settings = LmSettings(tolerance=3e-3, predict_ratio=0.97)
+    assert next_decrease_is_small(0.5, 0.03, 1.0, settings)  # next about 0.0018
+    assert not next_decrease_is_small(0.5, 0.05, 1.0, settings)  # next about 0.005
+    assert not next_decrease_is_small(0.5, 0.03, 0.9, settings)  # the model missed the cost
+    assert not next_decrease_is_small(None, 0.001, 1.0, settings)
+    assert not next_decrease_is_small(0.5, 0.03, 1.0, LmSettings(tolerance=3e-3, predict_ratio=None))
+
+
+class _NonzeroResidual(_Rosenbrock):
+    """Residuals (x0 - 1, 0.1 x0^2, x1 - 2), which do not vanish at the minimum: Gauss-Newton
+    converges there linearly (the decreases shrink by a steady factor) with gain ratios of
+    about 0.98."""
+
+    def residual(self, x):
+        return np.array([x[0] - 1.0, 0.1 * x[0] ** 2, x[1] - 2.0])
+
+    def linearize(self, x, temporal):
+        jac = np.array([[1.0, 0.0], [0.2 * x[0], 0.0], [0.0, 1.0]])
+        system = BlockBanded(1, 2, 0)
+        system.blocks[0, 0] = jac.T @ jac
+        r = self.residual(x)
+        return Linearization(float(r @ r), system, jac.T @ r, None, np.array([r @ r]))
+
+
+def test_banded_iterations_stop_one_step_early_when_the_next_gain_is_predicted_small():
+    """The predicted stop ends the phase one iteration before the plain tolerance test does,
+    where the step it leaves out gains under the tolerance, at the same minimum to the
+    tolerance's precision; with a gain-ratio threshold the steps do not reach, it does not."""
+    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, banded
+
+    start, tolerance = np.array([-3.0, 0.0]), 1e-3
+    runs = {}
+    for predict_ratio in (None, 0.97, 0.99):
+        info = SolveInfo()
+        x = banded(_NonzeroResidual(), start, 50, LmSettings(max_step=10.0, tolerance=tolerance,
+                                                             predict_ratio=predict_ratio), info)
+        runs[predict_ratio] = (x, info)
+    (plain_x, plain), (early_x, early), (strict_x, strict) = runs[None], runs[0.97], runs[0.99]
+    assert early.iterations == plain.iterations - 1 and strict.iterations == plain.iterations
+    costs = plain.history + [_NonzeroResidual().cost(plain_x, None, True)]
+    left_out = (costs[early.iterations] - costs[early.iterations + 1]) / costs[early.iterations]
+    assert left_out < tolerance
+    assert np.array_equal(strict_x, plain_x) and np.allclose(early_x, plain_x, atol=1e-2)
 
 
 def test_damping_follows_nielsen_s_rule():

@@ -9,7 +9,7 @@ Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the
 (targets, metrics). numpy's time goes to the group of the code that called it.
 Milliseconds per iteration = milliseconds per chunk / iterations per chunk (frame-wise and
 banded iterations alike). The calls per chunk of the costly steps (linearisations, banded
-solves, cost evaluations (the one of the final solution included), frame-wise cost
+solves, cost evaluations, frame-wise cost
 evaluations, kinematics evaluations (with or without Jacobians), and the Pinocchio passes
 that ran in the whole chunk, metrics included: placement passes (the kinematics workspace
 reuses the last configurations' placements, so an evaluation at the same configurations runs

@@ -104,17 +104,6 @@ class BlockBanded:
         ab[-1] += damping
         return solveh_banded(ab, rhs, overwrite_ab=True, check_finite=False)
 
-    def matvec(self, x: np.ndarray) -> np.ndarray:
-        """``H @ x`` for a vector of length T m, from the blocks (never the dense matrix)."""
-        frames, m = self.frames, self.m
-        v = x.reshape(frames, m, 1)
-        out = (self.blocks[0] @ v)[..., 0]
-        for d in range(1, min(self.bandwidth, frames - 1) + 1):
-            upper = self.blocks[d, :frames - d]
-            out[:frames - d] += (upper @ v[d:])[..., 0]
-            out[d:] += (np.swapaxes(upper, 1, 2) @ v[:frames - d])[..., 0]
-        return out.reshape(-1)
-
     def dense(self) -> np.ndarray:
         """The full matrix (for tests only)."""
         n = self.frames * self.m

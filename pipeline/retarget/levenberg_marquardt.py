@@ -61,20 +61,22 @@ class LmSettings:
     by :func:`damping_factor` of its gain ratio (doubled first if the step was halved);
     frame-wise iterations neither halve nor use the ratio (accepted: a third, rejected: tenfold).
     No variable moves more than ``max_step`` per step; a phase stops when the relative cost
-    decrease of an accepted step falls under ``tolerance``."""
+    decrease of an accepted step falls under ``tolerance``, and banded iterations also when the
+    next one's is predicted to (:func:`next_decrease_is_small`, with ``predict_ratio``; ``None``:
+    never predicted)."""
 
     damping: float = 1e-3
     max_retries: int = 8
     backtracks: int = 1
     max_step: float = 1.0
     tolerance: float = 3e-3
+    predict_ratio: float | None = 0.97
 
 
 @dataclass
 class SolveInfo:
     iterations: int = 0
     rejected: int = 0  # candidates whose cost did not decrease (halved steps included)
-    cost: float = float("nan")
     seconds: float = 0.0
     history: list[float] = field(default_factory=list)
 
@@ -96,11 +98,15 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
         damping = lam * (diag + 1e-6)
         damping[fixed] = 1e12
         step = system.solve(rhs, damping, band)
+        # cost(x + a s) ~ cost + 2 a g.s + a^2 s.H s (cost = |r|^2, g = J^T r, H = J^T J), and
+        # the solve itself gives s.H s: (H + diag(damping)) s = rhs, so s.H s = s.rhs - s.D s
+        curvature = step @ rhs - step @ (damping * step)
         largest = np.abs(step).max()
         if largest > settings.max_step:  # trust region on every variable (m, rad)
-            step *= settings.max_step / largest
-        # cost(x + a s) ~ cost + 2 a g.s + a^2 s.H s (cost = |r|^2, g = J^T r, H = J^T J)
-        slope, curvature = 2.0 * grad @ step, step @ system.matvec(step)
+            shrink = settings.max_step / largest
+            step *= shrink
+            curvature *= shrink**2
+        slope = 2.0 * grad @ step
         for scale in [0.5**k for k in range(settings.backtracks + 1)]:
             candidate = problem.apply(x, scale * step)
             new_cost = problem.cost(candidate, reweighting, temporal)
@@ -122,6 +128,20 @@ def damping_factor(ratio: float) -> float:
     when the model predicted the decrease well (ratio near 1), more when it did not (up to
     double at ratio 0), so that a poorly predicted step is not followed by a bolder one."""
     return max(1.0 / 3.0, 1.0 - (2.0 * min(ratio, 1.0) - 1.0) ** 3)
+
+
+def next_decrease_is_small(previous: float | None, decrease: float, ratio: float, settings: LmSettings) -> bool:
+    """Whether the next accepted step's relative cost decrease is predicted to fall under
+    ``settings.tolerance``, from the relative decreases of the last two accepted steps
+    (``previous``, then ``decrease``) and the last one's gain ratio: Gauss-Newton on a problem
+    whose residuals do not vanish converges linearly, at the rate ``decrease / previous``, so
+    the next decrease is about ``decrease**2 / previous``. The prediction is trusted only where
+    the last step's gain ratio is at least ``settings.predict_ratio``, i.e. where the model
+    described the cost it stepped on (where it did not, a term it linearises poorly, such as the
+    anti-skating norm, is still settling and the iterations go on)."""
+    if settings.predict_ratio is None or previous is None or ratio < settings.predict_ratio:
+        return False
+    return decrease * decrease < settings.tolerance * previous
 
 
 def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings, info: SolveInfo) -> Any:
@@ -162,8 +182,10 @@ def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSetti
 def banded(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings, info: SolveInfo) -> Any:
     """Up to ``iterations`` Levenberg-Marquardt iterations on the whole banded problem (one
     damping, one accept/reject decision for the trajectory), stopping when an accepted step
-    gains less than the tolerance or no damping gives a decrease."""
+    gains less than the tolerance, the next one is predicted to (:func:`next_decrease_is_small`)
+    or no damping gives a decrease."""
     lam = settings.damping
+    previous = None  # the relative cost decrease of the last accepted step
     for _ in range(iterations):
         candidate, cost, new_cost, lam, ratio = _step(problem, x, lam, settings, True, info)
         info.iterations += 1
@@ -172,6 +194,8 @@ def banded(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings,
             break
         x = candidate
         lam = max(lam * damping_factor(ratio), 1e-7)
-        if cost - new_cost < settings.tolerance * cost:
+        decrease = (cost - new_cost) / cost
+        if cost - new_cost < settings.tolerance * cost or next_decrease_is_small(previous, decrease, ratio, settings):
             break
+        previous = decrease
     return x

@@ -71,7 +71,7 @@ class Weights:
 class SolverSettings:
     """``frame_iterations`` frame-wise iterations (the temporal terms off), then up to
     ``max_iterations`` on the whole trajectory (see :mod:`pipeline.retarget.levenberg_marquardt`
-    for the damping, trust region and tolerance). IRLS epsilons (m) and hinge margins: see
+    for the damping, trust region, tolerance and predicted stop). IRLS epsilons (m) and hinge margins: see
     :mod:`pipeline.retarget.terms`. ``ground_touch_m``: the grounding term also holds a region
     whose target sole's lowest point is within this height (m) of the floor (``None``: only
     the planted contact labels). ``contact_rounds``, ``contact_iterations``,
@@ -80,6 +80,7 @@ class SolverSettings:
     max_iterations: int = 8
     frame_iterations: int = 2
     tolerance: float = 3e-3
+    predict_ratio: float | None = 0.97
     damping: float = 1e-3
     irls_epsilon_m: float = 0.01
     skate_epsilon_m: float = 0.002
@@ -96,7 +97,7 @@ class SolverSettings:
 
     def lm(self) -> LmSettings:
         return LmSettings(damping=self.damping, max_retries=self.max_retries, backtracks=self.backtracks,
-                          max_step=self.max_step, tolerance=self.tolerance)
+                          max_step=self.max_step, tolerance=self.tolerance, predict_ratio=self.predict_ratio)
 
 
 @dataclass(frozen=True)
@@ -280,8 +281,8 @@ class PhysinkInfo(SolveInfo):
     ``box_shift`` (clipping the start onto the joint box) and ``speed_shift`` (the exact joint
     speed projection at the end), each the largest change of any joint at any frame; and
     ``boosted_contacts``, the (frame, region) pairs whose ground weight :func:`enforce_contacts`
-    boosted. ``cost`` is the final cost of the problem as given (unboosted weights); ``history``
-    holds the cost each iteration started from, under the weights that iteration used."""
+    boosted. ``history`` holds the cost each iteration started from, under the weights that
+    iteration used."""
 
     box_shift: float = 0.0
     speed_shift: float = 0.0
@@ -337,6 +338,5 @@ def solve(problem: Problem, start: RobotTrajectory) -> tuple[RobotTrajectory, Ph
         projected = limit_speeds(x.joints, problem.velocity_limit_per_frame * (1.0 - 1e-9))
         info.speed_shift = float(np.abs(projected - x.joints).max(initial=0.0))
         x.joints = projected
-    info.cost = problem.cost(x, None)
     info.seconds = time.perf_counter() - clock
     return x, info

@@ -44,7 +44,7 @@ import numpy as np
 from pipeline.robots.kinematics import Kinematics
 from pipeline.robots.model import RobotModel
 from pipeline.skeleton import JOINT_INDEX as J
-from pipeline.skeleton import SMPL_JOINTS, SMPL_PARENTS
+from pipeline.skeleton import FOOT_REGIONS, SMPL_JOINTS, SMPL_PARENTS
 
 #: Robot point pairs and human joint pairs measuring each scale group.
 GROUPS: dict[str, tuple[str, str]] = {
@@ -68,6 +68,23 @@ BONE_GROUP: dict[str, str] = {
     "left_elbow": "left_upper_arm", "right_elbow": "right_upper_arm",
     "left_wrist": "left_forearm", "right_wrist": "right_forearm",
 }
+
+
+#: (G, 2) SMPL joint indices of each scale group's ends, in the order of ``GROUPS``.
+_GROUP_ENDS = np.array([[J[a], J[b]] for a, b in GROUPS.values()])
+_PARENTS = np.array(SMPL_PARENTS)
+
+
+def _depth(k: int) -> int:
+    """Joint ``k``'s depth in the SMPL tree (the pelvis: 0)."""
+    return 0 if k == 0 else 1 + _depth(SMPL_PARENTS[k])
+
+
+#: The SMPL joints below the pelvis grouped by their depth in the tree, shallowest first.
+_LEVELS = [np.array([k for k in range(1, len(SMPL_PARENTS)) if _depth(k) == d])
+           for d in range(1, 1 + max(_depth(k) for k in range(len(SMPL_PARENTS))))]
+#: The ankle each foot region of ``FOOT_REGIONS`` moves with.
+_REGION_ANKLES = np.array([J[region.split("_")[0] + "_ankle"] for region in FOOT_REGIONS])
 
 
 @dataclass(frozen=True)
@@ -132,9 +149,9 @@ def foot_yaw_ranges(robot: RobotModel, kin: Kinematics, q: np.ndarray) -> np.nda
 
 
 def human_lengths(joints: np.ndarray) -> dict[str, float]:
-    """Median group lengths (m) of a clip's joints (T, 22, 3)."""
-    return {g: float(np.median(np.linalg.norm(joints[:, J[b]] - joints[:, J[a]], axis=-1)))
-            for g, (a, b) in GROUPS.items()}
+    """Median group lengths (m) over the frames of a clip's joints (T, 22, 3)."""
+    lengths = np.linalg.norm(joints[:, _GROUP_ENDS[:, 1]] - joints[:, _GROUP_ENDS[:, 0]], axis=-1)  # (T, G)
+    return dict(zip(GROUPS, np.median(lengths, axis=0).tolist()))
 
 
 def bone_scales(human: dict[str, float], robot: RobotProportions) -> tuple[np.ndarray, float]:
@@ -175,12 +192,13 @@ def scale_skeleton(joints: np.ndarray, foot_points: np.ndarray, scales: np.ndarr
     pelvis trajectory is scaled about the origin (ground z = 0 stays at 0)."""
     out = np.empty_like(joints, dtype=np.float64)
     out[:, 0] = root_scale * joints[:, 0]
-    for k in range(1, len(SMPL_PARENTS)):
-        p = SMPL_PARENTS[k]
-        out[:, k] = out[:, p] + scales[k] * (joints[:, k] - joints[:, p])
-    feet = np.empty_like(foot_points, dtype=np.float64)
-    for region, side in enumerate(("left", "left", "right", "right")):
-        ankle = J[f"{side}_ankle"]
-        rel = foot_points[:, region] - joints[:, None, ankle]
-        feet[:, region] = out[:, None, ankle] + scales[ankle] * rel
-    return out, feet
+    for level in _LEVELS:  # the joints of one tree depth at once, their parents already placed
+        parents = _PARENTS[level]
+        out[:, level] = out[:, parents] + scales[level, None] * (joints[:, level] - joints[:, parents])
+    # each region's points as one row of numbers (T, 4, 3K), its ankle tiled along it: whole
+    # rows at a time, where broadcasting over the last axis (3) would loop three numbers at a time
+    frames, regions, count = foot_points.shape[:3]
+    ankles = _REGION_ANKLES
+    rel = foot_points.reshape(frames, regions, -1) - np.tile(joints[:, ankles], (1, 1, count))
+    feet = np.tile(out[:, ankles], (1, 1, count)) + scales[ankles, None] * rel
+    return out, feet.reshape(foot_points.shape)
