@@ -44,7 +44,7 @@ def test_scaled_skeleton_is_every_bone_scaled_from_the_scaled_pelvis_out(clip):
     for k in range(1, len(SMPL_PARENTS)):
         p = SMPL_PARENTS[k]
         assert np.allclose(out[:, k] - out[:, p], scales[k] * (human[:, k] - human[:, p]), rtol=0, atol=1e-6), k
-    for region, name in enumerate(FOOT_REGIONS):
-        ankle = J[name.split("_")[0] + "_ankle"]
+    for region, side in enumerate(("left", "left", "right", "right")):  # FOOT_REGIONS' order
+        ankle = J[f"{side}_ankle"]
         expected = out[:, None, ankle] + scales[ankle] * (feet[:, region] - joints[:, None, ankle])
-        assert np.allclose(out_feet[:, region], expected, rtol=0, atol=1e-6), name
+        assert np.allclose(out_feet[:, region], expected, rtol=0, atol=1e-6), FOOT_REGIONS[region]

@@ -522,22 +522,26 @@ def test_levenberg_marquardt_reaches_the_minimum_with_and_without_backtracking(b
 
 def test_the_next_decrease_is_predicted_from_the_last_two_where_the_model_held():
     """Linear convergence at the rate d / d_prev predicts d^2 / d_prev next: under the
-    tolerance it stops, but only after a step whose gain ratio reached ``predict_ratio``,
+    tolerance it stops, but only after a step whose gain ratio is within 1 - ``predict_ratio``
+    of 1,
     never without an earlier decrease, and never with the prediction off."""
     from pipeline.retarget.levenberg_marquardt import LmSettings, next_decrease_is_small
 
     settings = LmSettings(tolerance=3e-3, predict_ratio=0.97)
     assert next_decrease_is_small(0.5, 0.03, 1.0, settings)  # next about 0.0018
     assert not next_decrease_is_small(0.5, 0.05, 1.0, settings)  # next about 0.005
-    assert not next_decrease_is_small(0.5, 0.03, 0.9, settings)  # the model missed the cost
+    assert next_decrease_is_small(0.5, 0.03, 1.02, settings)
+    assert not next_decrease_is_small(0.5, 0.03, 0.9, settings)  # the model missed the cost,
+    assert not next_decrease_is_small(0.5, 0.03, 1.2, settings)  # either way
     assert not next_decrease_is_small(None, 0.001, 1.0, settings)
     assert not next_decrease_is_small(0.5, 0.03, 1.0, LmSettings(tolerance=3e-3, predict_ratio=None))
 
 
 class _NonzeroResidual(_Rosenbrock):
-    """Residuals (x0 - 1, 0.1 x0^2, x1 - 2), which do not vanish at the minimum: Gauss-Newton
-    converges there linearly (the decreases shrink by a steady factor) with gain ratios of
-    about 0.98."""
+    """Residuals (x0 - 1, 0.1 x0^2, x1 - 2), which do not vanish at the minimum: from (-3, 0)
+    the relative decreases are about 0.98, 0.98, 0.024 and 8e-6, at gain ratios 1.06, 0.985,
+    0.98 and 0.98 (Gauss-Newton converges linearly there, at a rate the third step already
+    overestimates)."""
 
     def residual(self, x):
         return np.array([x[0] - 1.0, 0.1 * x[0] ** 2, x[1] - 2.0])
@@ -566,8 +570,10 @@ def test_banded_iterations_stop_one_step_early_when_the_next_gain_is_predicted_s
     (plain_x, plain), (early_x, early), (strict_x, strict) = runs[None], runs[0.97], runs[0.99]
     assert early.iterations == plain.iterations - 1 and strict.iterations == plain.iterations
     costs = plain.history + [_NonzeroResidual().cost(plain_x, None, True)]
-    left_out = (costs[early.iterations] - costs[early.iterations + 1]) / costs[early.iterations]
-    assert left_out < tolerance
+    decreases = [(a - b) / a for a, b in zip(costs[:-1], costs[1:])]
+    last, before = decreases[early.iterations - 1], decreases[early.iterations - 2]
+    assert last > tolerance and last**2 / before < tolerance  # the plain test would go on; the prediction stops
+    assert decreases[early.iterations] <= last**2 / before  # and the step it leaves out gains no more than predicted
     assert np.array_equal(strict_x, plain_x) and np.allclose(early_x, plain_x, atol=1e-2)
 
 

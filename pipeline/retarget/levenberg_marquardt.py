@@ -136,10 +136,13 @@ def next_decrease_is_small(previous: float | None, decrease: float, ratio: float
     (``previous``, then ``decrease``) and the last one's gain ratio: Gauss-Newton on a problem
     whose residuals do not vanish converges linearly, at the rate ``decrease / previous``, so
     the next decrease is about ``decrease**2 / previous``. The prediction is trusted only where
-    the last step's gain ratio is at least ``settings.predict_ratio``, i.e. where the model
-    described the cost it stepped on (where it did not, a term it linearises poorly, such as the
-    anti-skating norm, is still settling and the iterations go on)."""
-    if settings.predict_ratio is None or previous is None or ratio < settings.predict_ratio:
+    the last step's gain ratio is within ``1 - settings.predict_ratio`` of 1, i.e. where the
+    model described the cost it stepped on (where it did not, a term it linearises poorly, such
+    as the anti-skating norm, is still settling and the iterations go on). ``previous`` is
+    ``None`` when there is nothing to predict from (the caller passes ``None`` for a first step
+    and after a step that was halved or damped anew, whose decrease says how short it was, not
+    how fast the iterations converge)."""
+    if settings.predict_ratio is None or previous is None or abs(ratio - 1.0) > 1.0 - settings.predict_ratio:
         return False
     return decrease * decrease < settings.tolerance * previous
 
@@ -185,8 +188,9 @@ def banded(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings,
     gains less than the tolerance, the next one is predicted to (:func:`next_decrease_is_small`)
     or no damping gives a decrease."""
     lam = settings.damping
-    previous = None  # the relative cost decrease of the last accepted step
+    previous = None  # the relative cost decrease of the last step accepted whole at the first try
     for _ in range(iterations):
+        rejected = info.rejected
         candidate, cost, new_cost, lam, ratio = _step(problem, x, lam, settings, True, info)
         info.iterations += 1
         info.history.append(cost)
@@ -197,5 +201,5 @@ def banded(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings,
         decrease = (cost - new_cost) / cost
         if cost - new_cost < settings.tolerance * cost or next_decrease_is_small(previous, decrease, ratio, settings):
             break
-        previous = decrease
+        previous = decrease if info.rejected == rejected else None
     return x

@@ -199,6 +199,6 @@ def scale_skeleton(joints: np.ndarray, foot_points: np.ndarray, scales: np.ndarr
     # rows at a time, where broadcasting over the last axis (3) would loop three numbers at a time
     frames, regions, count = foot_points.shape[:3]
     ankles = _REGION_ANKLES
-    rel = foot_points.reshape(frames, regions, -1) - np.tile(joints[:, ankles], (1, 1, count))
+    rel = foot_points.reshape(frames, regions, count * 3) - np.tile(joints[:, ankles], (1, 1, count))
     feet = np.tile(out[:, ankles], (1, 1, count)) + scales[ankles, None] * rel
     return out, feet.reshape(foot_points.shape)
