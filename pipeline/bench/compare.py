@@ -40,12 +40,16 @@ TIMED: dict[str, Callable[[str], bool]] = {
 TIMING_WORDS = frozenset({"s", "ms", "second", "seconds", "fps", "ratio", "rss", "speedup", "share", "repeats"})
 
 
+def _timed(benchmark: str) -> Callable[[str], bool]:
+    """:data:`TIMED`'s test of ``benchmark`` (no key is timed for a benchmark it does not name)."""
+    return TIMED.get(benchmark, lambda key: False)
+
+
 def _is_timing(benchmark: str, key: str) -> bool:
     """Whether ``key`` is a timing of ``benchmark``: a key :data:`TIMED` names, the machine's
     description, or a leaf with a timing word (whole words: ``non_penetration`` is quality)."""
     leaf = key.rsplit(".", 1)[-1]
-    return (TIMED.get(benchmark, lambda k: False)(key) or key.startswith("machine.")
-            or bool(TIMING_WORDS & set(leaf.split("_"))))
+    return _timed(benchmark)(key) or key.startswith("machine.") or bool(TIMING_WORDS & set(leaf.split("_")))
 
 
 def flatten(value: Any, prefix: str = "") -> dict[str, float]:
@@ -66,7 +70,7 @@ def flatten(value: Any, prefix: str = "") -> dict[str, float]:
 
 def timed_figures(benchmark: str, result: dict[str, Any]) -> dict[str, float]:
     """The timed figures of one run (:data:`TIMED`; none for a benchmark it does not name)."""
-    timed = TIMED.get(benchmark, lambda key: False)
+    timed = _timed(benchmark)
     return {k: v for k, v in flatten(result).items() if timed(k)}
 
 

@@ -199,7 +199,7 @@ def banded(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings,
         x = candidate
         lam = max(lam * damping_factor(ratio), 1e-7)
         decrease = (cost - new_cost) / cost
-        if cost - new_cost < settings.tolerance * cost or next_decrease_is_small(previous, decrease, ratio, settings):
+        if decrease < settings.tolerance or next_decrease_is_small(previous, decrease, ratio, settings):
             break
         previous = decrease if info.rejected == rejected else None
     return x
