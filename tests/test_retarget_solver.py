@@ -577,6 +577,45 @@ def test_banded_iterations_stop_one_step_early_when_the_next_gain_is_predicted_s
     assert np.array_equal(strict_x, plain_x) and np.allclose(early_x, plain_x, atol=1e-2)
 
 
+class _RejectsOneCandidate(_NonzeroResidual):
+    """:class:`_NonzeroResidual` whose ``rejected``-th cost evaluation (1-based; only candidates'
+    costs are evaluated) reads far too high, so that candidate is rejected and its step halved."""
+
+    def __init__(self, rejected: int):
+        self.rejected, self.evaluations = rejected, 0
+
+    def cost(self, x, reweighting, temporal):
+        self.evaluations += 1
+        return super().cost(x, reweighting, temporal) + (1e6 if self.evaluations == self.rejected else 0.0)
+
+
+def test_no_next_decrease_is_predicted_from_or_right_after_a_halved_step():
+    """A halved step's decrease says how short it was: the phase predicts nothing from it, nor
+    from the whole step after it, and runs as the plain tolerance test does, although both
+    predictions would have stopped it early; after two whole steps it predicts again."""
+    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, banded
+
+    start, tolerance = np.array([-3.0, 0.0]), 2.5e-3
+
+    def run(rejected, predict_ratio):
+        info = SolveInfo()
+        x = banded(_RejectsOneCandidate(rejected), start, 50,
+                   LmSettings(max_step=10.0, tolerance=tolerance, predict_ratio=predict_ratio), info)
+        costs = info.history + [_NonzeroResidual().cost(x, None, True)]
+        return x, info, [(a - b) / a for a, b in zip(costs[:-1], costs[1:])]
+
+    plain_x, plain, decreases = run(3, None)  # the third step's first candidate is rejected
+    early_x, early, _ = run(3, 0.97)
+    assert plain.rejected == early.rejected == 1 and plain.iterations == 5
+    whole, halved, after = decreases[1:4]
+    assert halved > tolerance and halved**2 / whole < tolerance  # a prediction from the halved step stops
+    assert after > tolerance and after**2 / halved < tolerance  # one from the step after it too
+    assert early.iterations == plain.iterations and np.array_equal(early_x, plain_x)
+    _, plain, _ = run(2, None)  # the second step is halved: steps 3 and 4 are whole
+    _, early, _ = run(2, 0.97)
+    assert early.rejected == 1 and early.iterations == plain.iterations - 1 == 4
+
+
 def test_damping_follows_nielsen_s_rule():
     """A third after a step the model predicted (gain ratio 1, or better), unchanged at ratio
     1/2, double at 0; a huge ratio (a vanishing prediction) is a third, not an overflow."""

@@ -139,9 +139,8 @@ def next_decrease_is_small(previous: float | None, decrease: float, ratio: float
     the last step's gain ratio is within ``1 - settings.predict_ratio`` of 1, i.e. where the
     model described the cost it stepped on (where it did not, a term it linearises poorly, such
     as the anti-skating norm, is still settling and the iterations go on). ``previous`` is
-    ``None`` when there is nothing to predict from (the caller passes ``None`` for a first step
-    and after a step that was halved or damped anew, whose decrease says how short it was, not
-    how fast the iterations converge)."""
+    ``None`` when there is nothing to predict from (:func:`banded` passes ``None`` for a first
+    step and after a halved or re-damped one, and predicts nothing from such a step either)."""
     if settings.predict_ratio is None or previous is None or abs(ratio - 1.0) > 1.0 - settings.predict_ratio:
         return False
     return decrease * decrease < settings.tolerance * previous
@@ -186,7 +185,9 @@ def banded(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings,
     """Up to ``iterations`` Levenberg-Marquardt iterations on the whole banded problem (one
     damping, one accept/reject decision for the trajectory), stopping when an accepted step
     gains less than the tolerance, the next one is predicted to (:func:`next_decrease_is_small`)
-    or no damping gives a decrease."""
+    or no damping gives a decrease. The prediction is made only from two consecutive steps
+    accepted whole at their first try: a halved or re-damped step's decrease says how short it
+    was, not how fast the iterations converge."""
     lam = settings.damping
     previous = None  # the relative cost decrease of the last step accepted whole at the first try
     for _ in range(iterations):
@@ -199,7 +200,8 @@ def banded(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings,
         x = candidate
         lam = max(lam * damping_factor(ratio), 1e-7)
         decrease = (cost - new_cost) / cost
-        if decrease < settings.tolerance or next_decrease_is_small(previous, decrease, ratio, settings):
+        whole = info.rejected == rejected  # accepted whole at the first try
+        if decrease < settings.tolerance or (whole and next_decrease_is_small(previous, decrease, ratio, settings)):
             break
-        previous = decrease if info.rejected == rejected else None
+        previous = decrease if whole else None
     return x
