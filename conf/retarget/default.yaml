@@ -26,7 +26,7 @@ solver:                    # Levenberg-Marquardt (pipeline.retarget.physink.Solv
   max_iterations: 8
   frame_iterations: 2
   tolerance: 3.0e-3         # stop when an accepted step lowers the cost by less than this (relative)
-  predict_ratio: 0.97      # banded: ... or when the next is predicted to, after a whole first-try step of gain ratio within 1 +- (1 - this) (null: off)
+  predict_ratio: 0.97      # banded: ... or when the next is predicted to, from two whole first-try steps, the last of gain ratio within 1 +- (1 - this) (null: off)
   damping: 1.0e-3
   irls_epsilon_m: 0.01
   skate_epsilon_m: 0.002
