@@ -554,23 +554,27 @@ class _NonzeroResidual(_Rosenbrock):
         return Linearization(float(r @ r), system, jac.T @ r, None, np.array([r @ r]))
 
 
+def _banded_run(problem, tolerance, predict_ratio):
+    """``banded`` on ``problem`` from (-3, 0): the solution, its ``SolveInfo`` and the relative
+    cost decrease of each step (of :class:`_NonzeroResidual`'s cost, the last step's included)."""
+    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, banded
+
+    info = SolveInfo()
+    x = banded(problem, np.array([-3.0, 0.0]), 50,
+               LmSettings(max_step=10.0, tolerance=tolerance, predict_ratio=predict_ratio), info)
+    costs = info.history + [_NonzeroResidual().cost(x, None, True)]
+    return x, info, [(a - b) / a for a, b in zip(costs[:-1], costs[1:])]
+
+
 def test_banded_iterations_stop_one_step_early_when_the_next_gain_is_predicted_small():
     """The predicted stop ends the phase one iteration before the plain tolerance test does,
     where the step it leaves out gains under the tolerance, at the same minimum to the
     tolerance's precision; with a gain-ratio threshold the steps do not reach, it does not."""
-    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, banded
-
-    start, tolerance = np.array([-3.0, 0.0]), 1e-3
-    runs = {}
-    for predict_ratio in (None, 0.97, 0.99):
-        info = SolveInfo()
-        x = banded(_NonzeroResidual(), start, 50, LmSettings(max_step=10.0, tolerance=tolerance,
-                                                             predict_ratio=predict_ratio), info)
-        runs[predict_ratio] = (x, info)
-    (plain_x, plain), (early_x, early), (strict_x, strict) = runs[None], runs[0.97], runs[0.99]
+    tolerance = 1e-3
+    plain_x, plain, decreases = _banded_run(_NonzeroResidual(), tolerance, None)
+    early_x, early, _ = _banded_run(_NonzeroResidual(), tolerance, 0.97)
+    strict_x, strict, _ = _banded_run(_NonzeroResidual(), tolerance, 0.99)
     assert early.iterations == plain.iterations - 1 and strict.iterations == plain.iterations
-    costs = plain.history + [_NonzeroResidual().cost(plain_x, None, True)]
-    decreases = [(a - b) / a for a, b in zip(costs[:-1], costs[1:])]
     last, before = decreases[early.iterations - 1], decreases[early.iterations - 2]
     assert last > tolerance and last**2 / before < tolerance  # the plain test would go on; the prediction stops
     assert decreases[early.iterations] <= last**2 / before  # and the step it leaves out gains no more than predicted
@@ -593,16 +597,10 @@ def test_no_next_decrease_is_predicted_from_or_right_after_a_halved_step():
     """A halved step's decrease says how short it was: the phase predicts nothing from it, nor
     from the whole step after it, and runs as the plain tolerance test does, although both
     predictions would have stopped it early; after two whole steps it predicts again."""
-    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, banded
-
-    start, tolerance = np.array([-3.0, 0.0]), 2.5e-3
+    tolerance = 2.5e-3
 
     def run(rejected, predict_ratio):
-        info = SolveInfo()
-        x = banded(_RejectsOneCandidate(rejected), start, 50,
-                   LmSettings(max_step=10.0, tolerance=tolerance, predict_ratio=predict_ratio), info)
-        costs = info.history + [_NonzeroResidual().cost(x, None, True)]
-        return x, info, [(a - b) / a for a, b in zip(costs[:-1], costs[1:])]
+        return _banded_run(_RejectsOneCandidate(rejected), tolerance, predict_ratio)
 
     plain_x, plain, decreases = run(3, None)  # the third step's first candidate is rejected
     early_x, early, _ = run(3, 0.97)
