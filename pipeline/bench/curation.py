@@ -5,8 +5,12 @@ source's own), writing its Parquet shards to a temporary directory exactly as th
 one first pass, timed apart (``first_pass_s``: the process's first use of its code paths and
 its first allocations), then repeatedly until ``--min-seconds`` of work, the throughput a
 long-running stage worker has. Frames per second count canonical 30 fps frames
-("out") and source frames ("in"); body-model loading is timed apart from the per-frame work,
-and the share of the work spent encoding and reading Parquet is reported beside it.
+("out") and source frames ("in"); body-model loading is timed apart from the per-frame work.
+Reported beside it: the share of the work spent encoding and reading Parquet, and for the text
+formats (BVH, ASF/AMC) the share spent reading the text and running the forward kinematics at
+the source rate (:data:`TIMED_CALLS`), with the out frames/s the rest of the work alone gives
+(``fps_out_without_text_reading``: the most that a faster text reader and kinematics, compiled
+or not, could bring).
 """
 
 from __future__ import annotations
@@ -16,6 +20,8 @@ import multiprocessing
 import resource
 import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -45,50 +51,74 @@ def _result(queue: Any, proc: Any, source: str) -> dict[str, Any]:
         return row
 
 
-def _time_parquet() -> dict[str, float]:
-    """Seconds spent from now on in this process encoding Parquet (``pyarrow.parquet.write_table``
-    into memory, compression included; the file write is not counted) and reading it
-    (``read_table``: the file read and its decoding), accumulated in the returned dict (the
-    stages' own code calls both through the ``pyarrow.parquet`` module)."""
-    import pyarrow.parquet as pq
+#: (key, module, function): the calls :func:`timed_calls` times apart in a source's process.
+#: Parquet encoding (``pyarrow.parquet.write_table`` into memory, compression included; the
+#: file write is not counted) and reading (``read_table``: the file read and its decoding), which
+#: the stages call through the ``pyarrow.parquet`` module; the text readers' two costs at the
+#: source rate, as :mod:`pipeline.readers.positional` calls them: reading the text into numbers
+#: (the file read, decoding, the BVH hierarchy or the ASF skeleton, the motion values) and the
+#: forward kinematics that the anti-aliased resampling needs at that rate.
+TIMED_CALLS = (
+    ("parquet_encode", "pyarrow.parquet", "write_table"),
+    ("parquet_read", "pyarrow.parquet", "read_table"),
+    ("text_read", "pipeline.readers.positional", "read_bvh"),
+    ("text_read", "pipeline.readers.positional", "read_asf"),
+    ("text_read", "pipeline.readers.positional", "read_amc"),
+    ("source_kinematics", "pipeline.readers.bvh", "forward_kinematics"),
+    ("source_kinematics", "pipeline.readers.asf_amc", "_forward_kinematics"),
+)
 
-    spent = {"encode": 0.0, "read": 0.0}
+
+@contextmanager
+def timed_calls(calls: tuple[tuple[str, str, str], ...] = TIMED_CALLS) -> Iterator[dict[str, float]]:
+    """Seconds spent in the functions of each key of ``calls`` while the context is open,
+    accumulated in the yielded dict: each function is replaced in its module by a timing
+    wrapper, so only calls through the module's attribute are seen (the stages' and readers'
+    own calls are), and restored on exit. Time is exclusive: a timed call inside another (the
+    AMC reader's forward kinematics) counts for its own key only."""
+    import importlib
+
+    spent = dict.fromkeys((key for key, _, _ in calls), 0.0)
+    inner: list[float] = []  # per open timed call: the seconds of the timed calls inside it
+    originals = []
 
     def timed(fn: Any, key: str) -> Any:
         def wrapper(*args: Any, **kwargs: Any) -> Any:
+            inner.append(0.0)
             start = time.perf_counter()
             try:
                 return fn(*args, **kwargs)
             finally:
-                spent[key] += time.perf_counter() - start
+                elapsed = time.perf_counter() - start
+                spent[key] += elapsed - inner.pop()
+                if inner:
+                    inner[-1] += elapsed
         return wrapper
 
-    pq.write_table = timed(pq.write_table, "encode")
-    pq.read_table = timed(pq.read_table, "read")
-    return spent
+    for key, module_name, name in calls:
+        module = importlib.import_module(module_name)
+        originals.append((module, name, getattr(module, name)))
+        setattr(module, name, timed(getattr(module, name), key))
+    try:
+        yield spent
+    finally:
+        for module, name, fn in reversed(originals):
+            setattr(module, name, fn)
 
 
-def _run_source(overrides: list[str], source: str, min_seconds: float, queue: Any) -> None:
-    """Child process: time ingest and curation of one source; report through ``queue``."""
-    from pipeline.config import compose
-    from pipeline.parallel import single_thread
+def time_source(cfg: Any, source: str, min_seconds: float) -> dict[str, Any]:
+    """Ingest and curate ``source`` of the composed config ``cfg`` into a temporary directory,
+    as the stages do: one first pass (``first_pass_s``), then repeatedly until ``min_seconds``
+    of work, once at least; the means per pass of the repeats, and the seconds per pass spent in
+    each key of :data:`TIMED_CALLS` (``<key>_s``; the first pass not counted)."""
     from pipeline.curation.planted import contact_validation
     from pipeline.curation.shards import curate_shard, curate_tasks
     from pipeline.readers.shards import ingest_shard, ingest_tasks
 
-    single_thread()
-    parquet = _time_parquet()
-    cfg = compose(overrides)
-    loaded = time.perf_counter()
-    if cfg.sources[source].read.reader == "smpl_params":
-        from pipeline.body_models import get_body_model
-
-        get_body_model(cfg.body_model.name, cfg.body_model.model_dir)
-    load_s = time.perf_counter() - loaded
     baseline = _rss_mb()
     totals = {"ingest_s": 0.0, "curate_s": 0.0, "repeats": 0}
     first_pass_s = None
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp, timed_calls() as spent:
         root = Path(tmp)
         while totals["ingest_s"] + totals["curate_s"] < min_seconds or totals["repeats"] == 0:
             human, curated, report = (root / d for d in ("human", "curated", "report"))
@@ -100,28 +130,44 @@ def _run_source(overrides: list[str], source: str, min_seconds: float, queue: An
             cured = [curate_shard(t) for t in curate_tasks(cfg, source, sorted(human.glob("part-*.parquet")),
                                                           curated, report)]
             end = time.perf_counter()
-            if first_pass_s is None:  # not counted in the throughput, nor in the Parquet share
+            if first_pass_s is None:  # not counted in the throughput, nor in the timed calls
                 first_pass_s = end - start
-                parquet.update(encode=0.0, read=0.0)
+                spent.update(dict.fromkeys(spent, 0.0))
                 continue
             totals["ingest_s"] += middle - start
             totals["curate_s"] += end - middle
             totals["repeats"] += 1
     rejects = sum(len(r.rejects) for r in ingested) + sum(len(r.rejects) for r in cured)
-    queue.put({
+    repeats = totals["repeats"]
+    return {
         "source": source, "reader": str(cfg.sources[source].read.reader),
         "body_model": str(cfg.body_model.name) if cfg.sources[source].read.reader == "smpl_params" else None,
         "clips": sum(r.clips for r in ingested), "frames_out": sum(r.frames for r in ingested),
         "frames_in": sum(r.source_frames for r in ingested), "hours": sum(r.seconds for r in ingested) / 3600,
         "chunks": sum(r.chunks for r in cured), "kept_chunks": sum(r.kept_chunks for r in cured),
-        "rejects": rejects, "repeats": totals["repeats"],
-        "ingest_s": totals["ingest_s"] / totals["repeats"], "curate_s": totals["curate_s"] / totals["repeats"],
-        "model_load_s": load_s, "first_pass_s": first_pass_s,
-        "parquet_encode_s": parquet["encode"] / totals["repeats"],
-        "parquet_read_s": parquet["read"] / totals["repeats"],
+        "rejects": rejects, "repeats": repeats,
+        "ingest_s": totals["ingest_s"] / repeats, "curate_s": totals["curate_s"] / repeats,
+        "first_pass_s": first_pass_s, **{f"{key}_s": seconds / repeats for key, seconds in spent.items()},
         "peak_rss_mb": _rss_mb(), "rss_over_baseline_mb": _rss_mb() - baseline,
         "contact_validation": contact_validation([r.contact_counts for r in cured]),
-    })
+    }
+
+
+def _run_source(overrides: list[str], source: str, min_seconds: float, queue: Any) -> None:
+    """Child process: time ingest and curation of one source (:func:`time_source`), the
+    body-model load apart; report through ``queue``."""
+    from pipeline.config import compose
+    from pipeline.parallel import single_thread
+
+    single_thread()
+    cfg = compose(overrides)
+    loaded = time.perf_counter()
+    if cfg.sources[source].read.reader == "smpl_params":
+        from pipeline.body_models import get_body_model
+
+        get_body_model(cfg.body_model.name, cfg.body_model.model_dir)
+    load_s = time.perf_counter() - loaded
+    queue.put({**time_source(cfg, source, min_seconds), "model_load_s": load_s})
 
 
 def _busy(iterations: int) -> float:
@@ -200,10 +246,14 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         row["ingest_fps_out"] = row["frames_out"] / row["ingest_s"]
         row["curate_fps_out"] = row["frames_out"] / row["curate_s"]
         row["parquet_share"] = (row["parquet_encode_s"] + row["parquet_read_s"]) / work
+        reading = row["text_read_s"] + row["source_kinematics_s"]
+        row["text_reading_share"] = reading / work
+        row["fps_out_without_text_reading"] = row["frames_out"] / (work - reading)
         rows.append(row)
         print(f"{source:16s} {row['frames_out']:8d} frames  ingest {row['ingest_fps_out']:9.0f}/s  "
               f"curate {row['curate_fps_out']:9.0f}/s  total {row['fps_out_per_core']:9.0f} out/s "
               f"({row['fps_in_per_core']:9.0f} in/s)  parquet {row['parquet_share']:4.0%}  "
+              f"text reading {row['text_reading_share']:4.0%} ({row['fps_out_without_text_reading']:7.0f} out/s without)  "
               f"peak {row['peak_rss_mb']:6.0f} MB  first pass {row['first_pass_s']:.2f} s  "
               f"contact F1 {row['contact_validation']['f1'] or float('nan'):.3f}", flush=True)
     result = {"benchmark": "curation", "machine": machine(), "sources": rows}
