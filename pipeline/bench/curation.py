@@ -8,9 +8,9 @@ long-running stage worker has. Frames per second count canonical 30 fps frames
 ("out") and source frames ("in"); body-model loading is timed apart from the per-frame work.
 Reported beside it: the share of the work spent encoding and reading Parquet, and for the text
 formats (BVH, ASF/AMC) the share spent reading the text and running the forward kinematics at
-the source rate (:data:`TIMED_CALLS`), with the out frames/s the rest of the work alone gives
-(``fps_out_without_text_reading``: the most that a faster text reader and kinematics, compiled
-or not, could bring).
+the source rate (:data:`TIMED_CALLS`; ``text_and_kinematics_share``), with the out frames/s the
+rest of the work alone gives (``fps_out_without_text_and_kinematics``: the most that a faster
+text reader and kinematics, compiled or not, could bring).
 """
 
 from __future__ import annotations
@@ -55,9 +55,10 @@ def _result(queue: Any, proc: Any, source: str) -> dict[str, Any]:
 #: Parquet encoding (``pyarrow.parquet.write_table`` into memory, compression included; the
 #: file write is not counted) and reading (``read_table``: the file read and its decoding), which
 #: the stages call through the ``pyarrow.parquet`` module; the text readers' two costs at the
-#: source rate, as :mod:`pipeline.readers.positional` calls them: reading the text into numbers
-#: (the file read, decoding, the BVH hierarchy or the ASF skeleton, the motion values) and the
-#: forward kinematics that the anti-aliased resampling needs at that rate.
+#: source rate: reading the text into numbers (the file read, decoding, the BVH hierarchy or the
+#: ASF skeleton, the motion values; the functions :mod:`pipeline.readers.positional` imports and
+#: calls) and the forward kinematics that the anti-aliased resampling needs at that rate (called
+#: inside :mod:`pipeline.readers.bvh` and :mod:`pipeline.readers.asf_amc`).
 TIMED_CALLS = (
     ("parquet_encode", "pyarrow.parquet", "write_table"),
     ("parquet_read", "pyarrow.parquet", "read_table"),
@@ -95,11 +96,11 @@ def timed_calls(calls: tuple[tuple[str, str, str], ...] = TIMED_CALLS) -> Iterat
                     inner[-1] += elapsed
         return wrapper
 
-    for key, module_name, name in calls:
-        module = importlib.import_module(module_name)
-        originals.append((module, name, getattr(module, name)))
-        setattr(module, name, timed(getattr(module, name), key))
     try:
+        for key, module_name, name in calls:
+            module = importlib.import_module(module_name)
+            originals.append((module, name, getattr(module, name)))
+            setattr(module, name, timed(getattr(module, name), key))
         yield spent
     finally:
         for module, name, fn in reversed(originals):
@@ -247,13 +248,14 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         row["curate_fps_out"] = row["frames_out"] / row["curate_s"]
         row["parquet_share"] = (row["parquet_encode_s"] + row["parquet_read_s"]) / work
         reading = row["text_read_s"] + row["source_kinematics_s"]
-        row["text_reading_share"] = reading / work
-        row["fps_out_without_text_reading"] = row["frames_out"] / (work - reading)
+        row["text_and_kinematics_share"] = reading / work
+        row["fps_out_without_text_and_kinematics"] = row["frames_out"] / (work - reading)
         rows.append(row)
         print(f"{source:16s} {row['frames_out']:8d} frames  ingest {row['ingest_fps_out']:9.0f}/s  "
               f"curate {row['curate_fps_out']:9.0f}/s  total {row['fps_out_per_core']:9.0f} out/s "
               f"({row['fps_in_per_core']:9.0f} in/s)  parquet {row['parquet_share']:4.0%}  "
-              f"text reading {row['text_reading_share']:4.0%} ({row['fps_out_without_text_reading']:7.0f} out/s without)  "
+              f"text and kinematics {row['text_and_kinematics_share']:4.0%} "
+              f"({row['fps_out_without_text_and_kinematics']:7.0f} out/s without)  "
               f"peak {row['peak_rss_mb']:6.0f} MB  first pass {row['first_pass_s']:.2f} s  "
               f"contact F1 {row['contact_validation']['f1'] or float('nan'):.3f}", flush=True)
     result = {"benchmark": "curation", "machine": machine(), "sources": rows}
