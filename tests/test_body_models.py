@@ -3,13 +3,14 @@ import pytest
 import torch
 
 from pipeline.body_models import get_body_model
+from pipeline.body_models.anny_body import SMPL_TO_SOMA
 from pipeline.body_models.base import smpl_global_rotations
 from pipeline.body_models.smplx_body import PAPER_FOOT_VERTICES, MissingModelFile, SmplxBody
 from pipeline.frames import to_z_up
 from pipeline.motion import SmplParams
-from pipeline.rotations import quat_to_matrix
+from pipeline.rotations import quat_to_matrix, rotvec_to_matrix
 from pipeline.skeleton import JOINT_INDEX as J
-from pipeline.skeleton import SMPL_PARENTS
+from pipeline.skeleton import SMPL_JOINTS, SMPL_PARENTS
 
 pytestmark = pytest.mark.slow
 
@@ -53,16 +54,28 @@ def test_anny_takes_smpl_rotations_bone_by_bone(anny):
     assert shin[0] < -0.3 and abs(shin[2]) < 0.05  # the shank points backwards (-X)
 
 
-def test_anny_foot_points_use_anny_skinning(anny, kick_params):
-    """Our 88-vertex skinning equals Anny's full forward pass on the same vertices."""
+def test_anny_joints_and_foot_points_equal_annys_full_forward_pass(anny, kick_params):
+    """Posing on the pruned rig (the joints' bones, the feet's and their ancestors) with our
+    88-vertex skinning gives Anny's full forward pass (all 78 bones, every vertex skinned by
+    Anny) on the same joints and vertices."""
     sub = params(8, kick_params.body_pose[:144:18], kick_params.global_orient[:144:18],
                  kick_params.transl[:144:18])
     posed = anny.pose(sub)
     model = anny._model
+    labels = list(model.bone_labels)
+    delta = torch.eye(4).repeat(8, len(labels), 1, 1)  # the whole rig, identity but the SMPL joints
+    for j, name in enumerate(SMPL_JOINTS):
+        rotvec = sub.global_orient if j == 0 else sub.body_pose[:, j - 1]
+        delta[:, labels.index(SMPL_TO_SOMA[name]), :3, :3] = torch.as_tensor(rotvec_to_matrix(rotvec))
+    delta[:, labels.index(SMPL_TO_SOMA["pelvis"]), :3, 3] = torch.as_tensor(sub.transl)
     with torch.no_grad():
-        full = model(pose_parameters=anny._pose_parameters(sub, 0, 8))["vertices"].numpy()
-    ref = to_z_up(full[:, anny.foot_vertex_indices.reshape(-1)], "y").reshape(8, 4, 22, 3)
-    assert np.abs(posed.foot_points - ref).max() < 1e-5
+        full = model(pose_parameters=delta)
+    vertices = to_z_up(full["vertices"].numpy()[:, anny.foot_vertex_indices.reshape(-1)], "y")
+    heads = full["bone_poses"][:, [labels.index(SMPL_TO_SOMA[n]) for n in SMPL_JOINTS], :3, 3].numpy()
+    assert len(anny._kept_reference) < len(labels) / 2  # the fingers, eyes and jaw are left out
+    assert np.abs(posed.foot_points - vertices.reshape(8, 4, 22, 3)).max() < 1e-5
+    assert np.abs(posed.joints - to_z_up(heads, "y")).max() < 1e-5
+    assert np.abs(posed.joints[1:] - posed.joints[:-1]).max() > 0.05  # the frames differ
 
 
 def test_anny_foot_regions_are_the_lowest_heel_and_toe_vertices(anny):

@@ -12,8 +12,10 @@ Foot regions: on the rest mesh of each foot, the 22 lowest vertices behind the a
 (heel) and the 22 lowest vertices ahead of ``toe_margin`` behind the toe-base joint (toe).
 
 Only joints and the 88 foot vertices are computed: bone transforms come from Anny's forward
-kinematics, and the foot vertices are skinned here with Anny's own linear-blend weights (a test
-checks them against Anny's full forward pass).
+kinematics (``anny.utils.kinematics``) run on the 24 of the rig's 78 bones they depend on (the
+SMPL joints' bones, the feet's, and their ancestors Hips and Neck2), and the foot vertices are
+skinned here with Anny's own linear-blend weights, as one weighted sum of the transforms of
+the 4 bones they hang on. A test checks joints and vertices against Anny's full forward pass.
 
 The first construction of an Anny model builds a cache under ``$ANNY_CACHE_DIR`` (default
 ``~/.cache/anny``; minutes and several GB of RAM); :func:`build_cache` does it up front.
@@ -74,6 +76,28 @@ def select_foot_vertices(vertices: np.ndarray, bone_heads: dict[str, np.ndarray]
     return np.stack(regions)
 
 
+def skin_weights(bones, weights):
+    """Anny's per-vertex skinning (vertex bone indices and weights (V, k), torch) as the bones
+    with a nonzero weight on some vertex (U,) and a dense weight matrix (V, U): a handful of
+    bones instead of k gathered transforms per vertex (the feet's vertices hang on 4 bones)."""
+    import torch
+
+    used = torch.unique(bones[weights != 0])
+    column = torch.searchsorted(used, bones).clamp(max=len(used) - 1)  # zero weights add nothing
+    dense = torch.zeros((len(bones), len(used)), dtype=weights.dtype)
+    return used, dense.scatter_add_(1, column, weights)
+
+
+def with_ancestors(bones: list[int], parents: list[int]) -> list[int]:
+    """``bones`` and all their ancestors (``parents[b]``, negative at the root), sorted."""
+    kept: set[int] = set()
+    for bone in bones:
+        while bone >= 0 and bone not in kept:
+            kept.add(bone)
+            bone = parents[bone]
+    return sorted(kept)
+
+
 class AnnyBody:
     """Anny soma-rig body posed from SMPL parameters (see module docstring)."""
 
@@ -83,14 +107,14 @@ class AnnyBody:
                  batch_frames: int = 512) -> None:
         import anny
         import torch
+        from anny.utils import kinematics
 
-        self._torch = torch
+        self._torch, self._kinematics = torch, kinematics
         model = anny.Anny(**_ANNY_ARGS).to(dtype=torch.float32)
         model.eval()
         self._model = model
         self._batch = batch_frames
         labels = list(model.bone_labels)
-        self._bones = len(labels)
         self._joint_bones = torch.tensor([labels.index(SMPL_TO_SOMA[j]) for j in SMPL_JOINTS])
         with torch.no_grad():
             inputs = model.get_tensor_inputs(None, phenotypes or None, None, None)
@@ -104,8 +128,19 @@ class AnnyBody:
         flat = torch.as_tensor(self.foot_vertex_indices.reshape(-1))
         rest_v = self._rest["rest_vertices"][0, flat]
         self._foot_rest = torch.cat([rest_v, torch.ones(len(flat), 1)], dim=-1)
-        self._foot_weights = model.vertex_bone_weights[flat]
-        self._foot_bones = model.vertex_bone_indices[flat]
+        skin_bones, self._skin_weights = skin_weights(model.vertex_bone_indices[flat],
+                                                      model.vertex_bone_weights[flat])
+        # posing runs Anny's forward kinematics on the bones it needs only: the joints', those
+        # the foot vertices hang on, and their ancestors (a bone's pose depends on nothing
+        # else); the fingers, eyes and jaw are left out
+        parents = [int(p) for p in model.bone_parents]
+        kept = with_ancestors(self._joint_bones.tolist() + skin_bones.tolist(), parents)
+        position = {bone: i for i, bone in enumerate(kept)}
+        self._chain = kinematics.get_kinematic_chain([-1] + [position[parents[b]] for b in kept[1:]])
+        self._kept_rest = self._rest["rest_bone_poses"][:, kept]
+        self._kept_reference = model.reference_bone_orientations[kept]
+        self._kept_joints = torch.tensor([position[b] for b in self._joint_bones.tolist()])
+        self._kept_skin = torch.tensor([position[b] for b in skin_bones.tolist()])
 
     @property
     def phenotype_labels(self) -> list[str]:
@@ -123,12 +158,14 @@ class AnnyBody:
         return model.get_rest_model(coeffs)["rest_bone_heads"][0, self._joint_bones]
 
     def _pose_parameters(self, params: SmplParams, start: int, stop: int):
+        """Anny's delta transforms (frames, kept bones, 4, 4) of frames ``start:stop``: each
+        SMPL joint's local rotation on its bone, ``transl`` on the root, identity elsewhere."""
         torch = self._torch
         frames = stop - start
         local = np.ascontiguousarray(rotvec_to_matrix(np.concatenate(
             [params.global_orient[start:stop, None], params.body_pose[start:stop]], axis=1)))
-        pose = torch.eye(4).repeat(frames, self._bones, 1, 1)
-        pose[:, self._joint_bones, :3, :3] = torch.as_tensor(local, dtype=torch.float32)
+        pose = torch.eye(4).repeat(frames, len(self._kept_reference), 1, 1)
+        pose[:, self._kept_joints, :3, :3] = torch.as_tensor(local, dtype=torch.float32)
         pose[:, 0, :3, 3] = torch.as_tensor(np.ascontiguousarray(params.transl[start:stop]),
                                             dtype=torch.float32)
         return pose
@@ -141,13 +178,16 @@ class AnnyBody:
         with torch.no_grad():
             for start in range(0, frames, self._batch):
                 stop = min(frames, start + self._batch)
-                transforms, bone_poses = self._model.get_bone_transforms(
-                    self._pose_parameters(params, start, stop), self._rest["rest_bone_poses"])
-                joints[start:stop] = bone_poses[:, self._joint_bones, :3, 3].numpy()
-                per_vertex = transforms[:, self._foot_bones]  # (B, 88, bones per vertex, 4, 4)
-                skinned = torch.einsum("bkjxy,ky,kj->bkx", per_vertex, self._foot_rest,
-                                       self._foot_weights)
-                feet[start:stop] = skinned[..., :3].numpy()
+                transforms, bone_poses = self._kinematics.forward_kinematic(
+                    self._chain, self._kept_rest.expand(stop - start, -1, -1, -1),
+                    self._pose_parameters(params, start, stop), self._model.pose_parameterization,
+                    self._kept_reference)
+                joints[start:stop] = bone_poses[:, self._kept_joints, :3, 3].numpy()
+                # linear blend skinning: each foot vertex's blended transform sum_j w_kj T_j
+                # (3 x 4, over the bones that weigh on a foot vertex), applied to its rest position
+                bones = transforms[:, self._kept_skin, :3, :].reshape(stop - start, len(self._kept_skin), 12)
+                blended = torch.matmul(self._skin_weights, bones).reshape(stop - start, -1, 3, 4)
+                feet[start:stop] = torch.einsum("bkxy,ky->bkx", blended, self._foot_rest).numpy()
         return PosedBody(
             joints=to_z_up(joints, params.up_axis).astype(np.float32),
             foot_points=to_z_up(feet, params.up_axis).reshape(frames, 4, POINTS_PER_REGION, 3)
