@@ -3,7 +3,7 @@ import pytest
 import torch
 
 from pipeline.body_models import get_body_model
-from pipeline.body_models.anny_body import SMPL_TO_SOMA
+from pipeline.body_models.anny_body import SMPL_TO_SOMA, AnnyBody
 from pipeline.body_models.base import smpl_global_rotations
 from pipeline.body_models.smplx_body import PAPER_FOOT_VERTICES, MissingModelFile, SmplxBody
 from pipeline.frames import to_z_up
@@ -54,14 +54,32 @@ def test_anny_takes_smpl_rotations_bone_by_bone(anny):
     assert shin[0] < -0.3 and abs(shin[2]) < 0.05  # the shank points backwards (-X)
 
 
-def test_anny_joints_and_foot_points_equal_annys_full_forward_pass(anny, kick_params):
+@pytest.fixture(scope="module")
+def unusual_anny(anny):
+    """An Anny body far from the default phenotypes (each 0 or 1 in turn) and those phenotypes,
+    posed 3 frames at a time (so that a clip of 8 frames runs 3 batches)."""
+    phenotypes = {label: float(i % 2) for i, label in enumerate(anny.phenotype_labels)}
+    return AnnyBody(phenotypes, batch_frames=3), phenotypes
+
+
+@pytest.fixture(scope="module")
+def default_anny(anny):
+    return anny, None
+
+
+@pytest.mark.parametrize("body", ["default_anny", "unusual_anny"])
+def test_anny_joints_and_foot_points_equal_annys_full_forward_pass(body, request, kick_params):
     """Posing on the pruned rig (the joints' bones, the feet's and their ancestors) with our
     88-vertex skinning gives Anny's full forward pass (all 78 bones, every vertex skinned by
-    Anny) on the same joints and vertices."""
-    sub = params(8, kick_params.body_pose[:144:18], kick_params.global_orient[:144:18],
-                 kick_params.transl[:144:18])
-    posed = anny.pose(sub)
-    model = anny._model
+    Anny) on the same joints and vertices: on kick frames with every joint turned further at
+    random (the toes included, which the kick holds at rest), for the default body in one batch
+    and for an unusual one in several."""
+    body, phenotypes = request.getfixturevalue(body)
+    rng = np.random.default_rng(7)
+    sub = params(8, kick_params.body_pose[:144:18] + rng.normal(0.0, 0.4, (8, 21, 3)),
+                 kick_params.global_orient[:144:18], kick_params.transl[:144:18])
+    posed = body.pose(sub)
+    model = body._model
     labels = list(model.bone_labels)
     delta = torch.eye(4).repeat(8, len(labels), 1, 1)  # the whole rig, identity but the SMPL joints
     for j, name in enumerate(SMPL_JOINTS):
@@ -69,10 +87,10 @@ def test_anny_joints_and_foot_points_equal_annys_full_forward_pass(anny, kick_pa
         delta[:, labels.index(SMPL_TO_SOMA[name]), :3, :3] = torch.as_tensor(rotvec_to_matrix(rotvec))
     delta[:, labels.index(SMPL_TO_SOMA["pelvis"]), :3, 3] = torch.as_tensor(sub.transl)
     with torch.no_grad():
-        full = model(pose_parameters=delta)
-    vertices = to_z_up(full["vertices"].numpy()[:, anny.foot_vertex_indices.reshape(-1)], "y")
+        full = model(pose_parameters=delta, phenotype_kwargs=phenotypes)
+    vertices = to_z_up(full["vertices"].numpy()[:, body.foot_vertex_indices.reshape(-1)], "y")
     heads = full["bone_poses"][:, [labels.index(SMPL_TO_SOMA[n]) for n in SMPL_JOINTS], :3, 3].numpy()
-    assert len(anny._kept_reference) < len(labels) / 2  # the fingers, eyes and jaw are left out
+    assert len(body._kept_reference) == 24  # the 22 joints' bones, Hips and Neck2 of Anny's 78
     assert np.abs(posed.foot_points - vertices.reshape(8, 4, 22, 3)).max() < 1e-5
     assert np.abs(posed.joints - to_z_up(heads, "y")).max() < 1e-5
     assert np.abs(posed.joints[1:] - posed.joints[:-1]).max() > 0.05  # the frames differ

@@ -24,6 +24,7 @@ The first construction of an Anny model builds a cache under ``$ANNY_CACHE_DIR``
 from __future__ import annotations
 
 import functools
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,6 +33,9 @@ from pipeline.frames import to_z_up
 from pipeline.motion import SmplParams
 from pipeline.rotations import rotvec_to_matrix
 from pipeline.skeleton import POINTS_PER_REGION, SMPL_JOINTS
+
+if TYPE_CHECKING:
+    import torch
 
 #: SMPL joint -> soma bone whose head is that joint and which takes that joint's rotation.
 SMPL_TO_SOMA: dict[str, str] = {
@@ -76,7 +80,7 @@ def select_foot_vertices(vertices: np.ndarray, bone_heads: dict[str, np.ndarray]
     return np.stack(regions)
 
 
-def skin_weights(bones, weights):
+def skin_weights(bones: torch.Tensor, weights: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """Anny's per-vertex skinning (vertex bone indices and weights (V, k), torch) as the bones
     with a nonzero weight on some vertex (U,) and a dense weight matrix (V, U): a handful of
     bones instead of k gathered transforms per vertex (the feet's vertices hang on 4 bones)."""
@@ -136,7 +140,8 @@ class AnnyBody:
         parents = [int(p) for p in model.bone_parents]
         kept = with_ancestors(self._joint_bones.tolist() + skin_bones.tolist(), parents)
         position = {bone: i for i, bone in enumerate(kept)}
-        self._chain = kinematics.get_kinematic_chain([-1] + [position[parents[b]] for b in kept[1:]])
+        self._chain = kinematics.get_kinematic_chain([-1] + [position[parents[b]]
+                                                             for b in kept[1:]])
         self._kept_rest = self._rest["rest_bone_poses"][:, kept]
         self._kept_reference = model.reference_bone_orientations[kept]
         self._kept_joints = torch.tensor([position[b] for b in self._joint_bones.tolist()])
@@ -157,7 +162,7 @@ class AnnyBody:
             if model.local_change_labels else empty, empty)
         return model.get_rest_model(coeffs)["rest_bone_heads"][0, self._joint_bones]
 
-    def _pose_parameters(self, params: SmplParams, start: int, stop: int):
+    def _pose_parameters(self, params: SmplParams, start: int, stop: int) -> torch.Tensor:
         """Anny's delta transforms (frames, kept bones, 4, 4) of frames ``start:stop``: each
         SMPL joint's local rotation on its bone, ``transl`` on the root, identity elsewhere."""
         torch = self._torch
@@ -171,6 +176,10 @@ class AnnyBody:
         return pose
 
     def pose(self, params: SmplParams) -> PosedBody:
+        """SMPL joints (T, 22, 3) and foot points (T, 4, 22, 3) in metres, Z-up (turned from
+        ``params.up_axis``), and the canonical global joint rotations (T, 22, 4, wxyz), posed
+        from SMPL parameters (axis-angle rotations in rad, ``transl`` in m), ``self._batch``
+        frames at a time."""
         torch = self._torch
         frames = params.transl.shape[0]
         joints = np.empty((frames, len(SMPL_JOINTS), 3), np.float32)
@@ -185,7 +194,7 @@ class AnnyBody:
                 joints[start:stop] = bone_poses[:, self._kept_joints, :3, 3].numpy()
                 # linear blend skinning: each foot vertex's blended transform sum_j w_kj T_j
                 # (3 x 4, over the bones that weigh on a foot vertex), applied to its rest position
-                bones = transforms[:, self._kept_skin, :3, :].reshape(stop - start, len(self._kept_skin), 12)
+                bones = transforms[:, self._kept_skin, :3, :].reshape(stop - start, -1, 12)
                 blended = torch.matmul(self._skin_weights, bones).reshape(stop - start, -1, 3, 4)
                 feet[start:stop] = torch.einsum("bkxy,ky->bkx", blended, self._foot_rest).numpy()
         return PosedBody(
