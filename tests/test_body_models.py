@@ -190,3 +190,18 @@ def test_smplx_path_with_a_test_built_model(tmp_path, kick_params):
         parent = SMPL_PARENTS[child]
         turned = np.einsum("tij,j->ti", rotations[:, parent], rest_z[child] - rest_z[parent])
         assert np.abs(turned - (posed.joints[:, child] - posed.joints[:, parent])).max() < 1e-4, child
+
+
+def test_one_model_per_definition(tmp_path):
+    """A body model is built once for what defines it: Anny whatever gender, model folder or beta
+    count a caller passes (it has none of them), SMPL-X once per folder, gender and beta count."""
+    anny = get_body_model("anny")
+    assert get_body_model("anny", str(tmp_path), "female", 16) is anny
+    _tiny_smplx(tmp_path / "SMPLX_NEUTRAL.npz", np.random.default_rng(0))
+    smplx = get_body_model("smplx", str(tmp_path))
+    assert isinstance(smplx, SmplxBody) and get_body_model("smplx", str(tmp_path), "neutral", 10) is smplx
+    assert get_body_model("smplx", str(tmp_path), "neutral", 16) is not smplx
+    with pytest.raises(MissingModelFile, match="model_dir"):
+        get_body_model("smplx")
+    with pytest.raises(ValueError, match="unknown body model 'smpl'"):
+        get_body_model("smpl")

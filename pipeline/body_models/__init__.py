@@ -16,21 +16,27 @@ from pipeline.body_models.base import BodyModel, PosedBody
 __all__ = ["BodyModel", "PosedBody", "get_body_model"]
 
 
-@functools.lru_cache(maxsize=8)
 def get_body_model(name: str, model_dir: str | None = None, gender: str = "neutral",
                    num_betas: int = 10) -> BodyModel:
-    """The body model ``name`` ("anny" or "smplx"), cached per process."""
+    """The body model ``name`` ("anny" or "smplx"), built once per process for each set of the
+    arguments that define it: Anny has no gender, model files or beta count (its shape is its
+    phenotypes), so every call for it returns the same model whatever those arguments are."""
+    if name == "anny":
+        return _build("anny", None, "neutral", 0)
+    if name == "smplx":
+        return _build("smplx", model_dir, gender, num_betas)
+    raise ValueError(f"unknown body model {name!r}; expected 'anny' or 'smplx'")
+
+
+@functools.lru_cache(maxsize=8)
+def _build(name: str, model_dir: str | None, gender: str, num_betas: int) -> BodyModel:
     if name == "anny":
         from pipeline.body_models.anny_body import AnnyBody
 
         return AnnyBody()
-    if name == "smplx":
-        from pipeline.body_models.smplx_body import SmplxBody
+    from pipeline.body_models.smplx_body import MissingModelFile, SmplxBody
 
-        if not model_dir:
-            from pipeline.body_models.smplx_body import MissingModelFile
-
-            raise MissingModelFile("body_model=smplx needs body_model.model_dir: the folder with "
-                                   "the licensed SMPLX_<GENDER>.npz files")
-        return SmplxBody(model_dir, gender=gender, num_betas=num_betas)
-    raise ValueError(f"unknown body model {name!r}; expected 'anny' or 'smplx'")
+    if not model_dir:
+        raise MissingModelFile("body_model=smplx needs body_model.model_dir: the folder with "
+                               "the licensed SMPLX_<GENDER>.npz files")
+    return SmplxBody(model_dir, gender=gender, num_betas=num_betas)
