@@ -36,11 +36,14 @@ browser:
 		 (apt-get update -qq >/dev/null 2>&1 && apt-get install -y -qq --no-install-recommends chromium >/dev/null 2>&1)) \
 		|| echo "chromium could not be installed: install it (apt-get install chromium) for the report tests"; }
 
-# torch first, from its exact pin, so that no other package pulls a CUDA build of it.
+# torch first, from its exact pin, so that no other package pulls a CUDA build of it. The
+# bytecode is compiled after the installs on every core (pip compiles on one); like pip, files
+# that do not compile on this Python (a package's tests for a newer one) are passed over.
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet torch==2.13.0
-	$(BIN)/pip install --quiet -e ".[dev]"
+	$(BIN)/pip install --quiet --no-compile torch==2.13.0
+	$(BIN)/pip install --quiet --no-compile -e ".[dev]"
+	$(BIN)/python -c "import compileall, sysconfig; compileall.compile_dir(sysconfig.get_path('purelib'), quiet=2, workers=0)"
 	touch $@
 
 # Caches the tests need, built once per machine before them (not inside a test): Anny's

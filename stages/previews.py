@@ -24,7 +24,7 @@ import pyarrow.dataset as ds  # noqa: E402
 from omegaconf import DictConfig  # noqa: E402
 
 from pipeline.config import build  # noqa: E402
-from pipeline.export.preview import gl_status, render_frames, write_gif  # noqa: E402
+from pipeline.export.preview import PreviewRenderer, gl_status, write_gif  # noqa: E402
 from pipeline.io import schema  # noqa: E402
 from pipeline.io.parquet import read_partitioned, write_json  # noqa: E402
 from pipeline.io.tables import frames_values, table_to_motions  # noqa: E402
@@ -83,20 +83,20 @@ def main(cfg: DictConfig) -> None:
         motion = read_partitioned(dataset_path(cfg, "retargeted") / f"robot={robot}", schema.ROBOT_MOTION,
                                   columns=["source", "chunk_id", "fps", "root_pos", "root_quat", "joint_pos"],
                                   where=ds.field("chunk_id").isin(sorted(chosen.chunk_id))).to_pylist()
-        for row in sorted(motion, key=lambda r: (str(r["source"]), r["chunk_id"])):
-            key = (str(row["source"]), row["chunk_id"])
-            if key not in keys:
-                continue
-            limit = len(row["root_pos"]) if settings.preview_seconds is None else \
-                int(settings.preview_seconds * row["fps"]) + 1
-            qpos = np.concatenate([np.asarray(row[k], dtype=np.float64)[:limit]
-                                   for k in ("root_pos", "root_quat", "joint_pos")], axis=1)
-            path = out / f"robot={robot}" / f"source={row['source']}" / (row["chunk_id"].replace("/", "__") + ".gif")
-            frames = render_frames(mjcf, qpos, row["fps"], settings.preview_fps, tuple(settings.preview_size),
-                                   humans[key][:limit], SMPL_PARENTS)
-            write_gif(frames, settings.preview_fps, path)
-            index["previews"].append({"robot": robot, "source": str(row["source"]), "chunk_id": row["chunk_id"],
-                                      "path": str(path.relative_to(out))})
+        with PreviewRenderer(mjcf, tuple(settings.preview_size)) as renderer:
+            for row in sorted(motion, key=lambda r: (str(r["source"]), r["chunk_id"])):
+                key = (str(row["source"]), row["chunk_id"])
+                if key not in keys:
+                    continue
+                limit = len(row["root_pos"]) if settings.preview_seconds is None else \
+                    int(settings.preview_seconds * row["fps"]) + 1
+                qpos = np.concatenate([np.asarray(row[k], dtype=np.float64)[:limit]
+                                       for k in ("root_pos", "root_quat", "joint_pos")], axis=1)
+                path = out / f"robot={robot}" / f"source={row['source']}" / (row["chunk_id"].replace("/", "__") + ".gif")
+                frames = renderer.frames(qpos, row["fps"], settings.preview_fps, humans[key][:limit], SMPL_PARENTS)
+                write_gif(frames, settings.preview_fps, path)
+                index["previews"].append({"robot": robot, "source": str(row["source"]), "chunk_id": row["chunk_id"],
+                                          "path": str(path.relative_to(out))})
     write_json(out / "index.json", index)
     log.info("previews: %d rendered%s", len(index["previews"]), "" if ok else f" ({detail})")
 

@@ -79,40 +79,58 @@ def _add_skeleton(scene, joints: np.ndarray, parents: tuple[int, ...], radius: f
             geom.pos[:] = point
 
 
-def render_frames(mjcf: str | Path, qpos: np.ndarray, fps: float, out_fps: float = 10.0,
-                  size: tuple[int, int] = (240, 180), human: np.ndarray | None = None,
-                  parents: tuple[int, ...] = (), side_offset_m: float = 0.9) -> list[np.ndarray]:
-    """RGB frames (H, W, 3) of the robot in ``mjcf`` following ``qpos`` (T, nq: root position,
-    root quaternion wxyz, joint angles) at ``fps``, sampled at ``out_fps``, seen from the side by
-    a camera that tracks the pelvis (position and height). With ``human`` (T, 22, 3: the human
-    joints in the robot's world frame, Z-up, m) and the skeleton's ``parents``, the human is drawn
-    beside the robot, ``side_offset_m`` further along the camera's right."""
-    import mujoco
+class PreviewRenderer:
+    """Offscreen renderer of one robot's motions: the scene (the robot in ``mjcf`` on a floor,
+    lit from above, visual geoms only) and its GL context are built once and reused for every
+    motion (:meth:`frames`); close it (or use it as a context manager) to free the context.
+    ``size``: (width, height) in pixels."""
 
-    model = _scene_model(mjcf)
-    data = mujoco.MjData(model)
-    width, height = size
-    renderer = mujoco.Renderer(model, height, width, max_geom=model.ngeom + 64)
-    for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION, mujoco.mjtRndFlag.mjRND_SKYBOX):
-        renderer.scene.flags[flag] = False  # software GL: several times faster without them
-    camera = mujoco.MjvCamera()
-    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
-    camera.distance, camera.azimuth, camera.elevation = 3.2 if human is not None else 3.0, 90.0, -12.0
-    right = np.array([1.0, 0.0, 0.0])  # the camera's right for azimuth 90 (looking along +y)
-    shift = side_offset_m * right
-    frames = []
-    for t in np.arange(0.0, (len(qpos) - 1) / fps + 1e-9, 1.0 / out_fps):
-        i = min(int(round(t * fps)), len(qpos) - 1)
-        data.qpos[:] = qpos[i]
-        mujoco.mj_forward(model, data)
-        centre = data.qpos[:3] + (shift / 2 if human is not None else 0.0)
-        camera.lookat[:] = [centre[0], centre[1], 0.5 * data.qpos[2] + 0.35]
-        renderer.update_scene(data, camera=camera)
-        if human is not None:
-            _add_skeleton(renderer.scene, human[i] + shift, parents)
-        frames.append(renderer.render().copy())
-    renderer.close()
-    return frames
+    def __init__(self, mjcf: str | Path, size: tuple[int, int] = (240, 180)):
+        import mujoco
+
+        self.model = _scene_model(mjcf)
+        self.data = mujoco.MjData(self.model)
+        width, height = size
+        self.renderer = mujoco.Renderer(self.model, height, width, max_geom=self.model.ngeom + 64)
+        for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION, mujoco.mjtRndFlag.mjRND_SKYBOX):
+            self.renderer.scene.flags[flag] = False  # software GL: several times faster without them
+
+    def __enter__(self) -> PreviewRenderer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        self.renderer.close()
+
+    def frames(self, qpos: np.ndarray, fps: float, out_fps: float = 10.0, human: np.ndarray | None = None,
+               parents: tuple[int, ...] = (), side_offset_m: float = 0.9) -> list[np.ndarray]:
+        """RGB frames (H, W, 3) of the robot following ``qpos`` (T, nq: root position, root
+        quaternion wxyz, joint angles) at ``fps``, sampled at ``out_fps``, seen from the side by
+        a camera that tracks the pelvis (position and height). With ``human`` (T, 22, 3: the
+        human joints in the robot's world frame, Z-up, m) and the skeleton's ``parents``, the
+        human is drawn beside the robot, ``side_offset_m`` further along the camera's right."""
+        import mujoco
+
+        model, data, renderer = self.model, self.data, self.renderer
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+        camera.distance, camera.azimuth, camera.elevation = 3.2 if human is not None else 3.0, 90.0, -12.0
+        right = np.array([1.0, 0.0, 0.0])  # the camera's right for azimuth 90 (looking along +y)
+        shift = side_offset_m * right
+        frames = []
+        for t in np.arange(0.0, (len(qpos) - 1) / fps + 1e-9, 1.0 / out_fps):
+            i = min(int(round(t * fps)), len(qpos) - 1)
+            data.qpos[:] = qpos[i]
+            mujoco.mj_forward(model, data)
+            centre = data.qpos[:3] + (shift / 2 if human is not None else 0.0)
+            camera.lookat[:] = [centre[0], centre[1], 0.5 * data.qpos[2] + 0.35]
+            renderer.update_scene(data, camera=camera)
+            if human is not None:
+                _add_skeleton(renderer.scene, human[i] + shift, parents)
+            frames.append(renderer.render().copy())
+        return frames
 
 
 def write_gif(frames: list[np.ndarray], fps: float, path: str | Path) -> Path:

@@ -23,9 +23,11 @@ def _pyplot():
     return plt
 
 
-def _png(fig, dpi: int = 100) -> bytes:
+def _png(fig, dpi: int = 100, tight: bool = True) -> bytes:
+    """The figure as PNG bytes, cropped to what it draws (``tight``: one more layout pass; the
+    figures of a clip page, drawn a dozen times per report, set their margins instead)."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight", metadata={"Software": None})
+    fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight" if tight else None, metadata={"Software": None})
     _pyplot().close(fig)
     return buffer.getvalue()
 
@@ -101,8 +103,8 @@ def clip_series_figure(frames: dict[str, np.ndarray], fps: float, title: str) ->
     for ax in axes[-1]:
         ax.set_xlabel("time (s)", fontsize=8)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    return _png(fig, dpi=72)
+    fig.subplots_adjust(left=0.08, right=0.99, bottom=0.05, top=0.95, wspace=0.18, hspace=0.12)
+    return _png(fig, dpi=72, tight=False)
 
 
 #: The per-clip figures set against the dataset's distribution: (column, axis label).
@@ -125,5 +127,5 @@ def distribution_figure(dataset: pd.DataFrame, clip: pd.Series, robot: str) -> b
         ax.set_xlabel(label, fontsize=8)
         ax.tick_params(labelsize=7)
     axes[0].set_ylabel(f"{robot} clips", fontsize=8)
-    fig.tight_layout()
-    return _png(fig, dpi=72)
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.2, top=0.96, wspace=0.15)
+    return _png(fig, dpi=72, tight=False)
