@@ -200,7 +200,10 @@ def test_one_model_per_definition(tmp_path):
     _tiny_smplx(tmp_path / "SMPLX_NEUTRAL.npz", np.random.default_rng(0))
     smplx = get_body_model("smplx", str(tmp_path))
     assert isinstance(smplx, SmplxBody) and get_body_model("smplx", str(tmp_path), "neutral", 10) is smplx
-    assert get_body_model("smplx", str(tmp_path), "neutral", 16) is not smplx
+    fewer = get_body_model("smplx", str(tmp_path), "neutral", 8)
+    assert fewer is not smplx and fewer._num_betas == 8 and smplx._num_betas == 10
+    with pytest.raises(MissingModelFile, match="SMPLX_MALE.npz"):  # a gender is its own file
+        get_body_model("smplx", str(tmp_path), "male")
     with pytest.raises(MissingModelFile, match="model_dir"):
         get_body_model("smplx")
     with pytest.raises(ValueError, match="unknown body model 'smpl'"):

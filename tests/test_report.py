@@ -119,3 +119,34 @@ def test_failing_frames_and_foot_values_of_one_chunk():
     values = clip_foot_values(table).set_index("chunk_id")
     assert np.isclose(values.loc["a", "contact_height_cm"], 1.0) and np.isclose(values.loc["a", "contact_speed_cms"], 20.0)
     assert np.isnan(values.loc["b", "contact_height_cm"])  # never in contact
+
+
+def test_a_reused_preview_renderer_draws_each_motion_as_a_fresh_one_does():
+    """The previews stage renders all of a robot's motions with one renderer: a motion drawn
+    after another (the robot and the human skeleton beside it) comes out as it does from a new
+    renderer, up to the rounding of a few pixels by the reused software-GL context."""
+    from pipeline.export.preview import PreviewRenderer, gl_status
+    from pipeline.skeleton import SMPL_PARENTS
+    from tests.conftest import SHARED
+
+    assert gl_status()[0], gl_status()[1]
+    mjcf = SHARED / "robots" / "g1_29dof" / "g1.xml"  # its light follows the pelvis
+    rng = np.random.default_rng(3)
+    motions = []
+    for shift in (0.0, 1.5):  # two motions in different places, joints bent at random
+        qpos = np.zeros((6, 36))
+        qpos[:, :3] = [shift, -shift, 0.75]
+        qpos[:, 3] = 1.0
+        qpos[:, 7:] = rng.uniform(-0.4, 0.4, size=(6, 29)).cumsum(0) / 3
+        human = qpos[:, None, :3] + rng.normal(scale=0.3, size=(6, 22, 3))
+        motions.append((qpos, human))
+    with PreviewRenderer(mjcf, (160, 120)) as renderer:
+        first = renderer.frames(motions[0][0], 30.0, 30.0, motions[0][1], SMPL_PARENTS)
+        after = renderer.frames(motions[1][0], 30.0, 30.0, motions[1][1], SMPL_PARENTS)
+    with PreviewRenderer(mjcf, (160, 120)) as fresh:
+        alone = fresh.frames(motions[1][0], 30.0, 30.0, motions[1][1], SMPL_PARENTS)
+    assert len(after) == len(alone) == 6 and after[0].shape == (120, 160, 3) and after[0].dtype == np.uint8
+    assert (first[0] != after[0]).any(-1).mean() > 0.02  # the two motions look different
+    for a, b in zip(after, alone):
+        differs = np.abs(a.astype(int) - b).max(-1)
+        assert differs.max() <= 3 and (differs > 0).sum() <= 5

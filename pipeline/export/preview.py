@@ -85,7 +85,7 @@ class PreviewRenderer:
     motion (:meth:`frames`); close it (or use it as a context manager) to free the context.
     ``size``: (width, height) in pixels."""
 
-    def __init__(self, mjcf: str | Path, size: tuple[int, int] = (240, 180)):
+    def __init__(self, mjcf: str | Path, size: tuple[int, int] = (240, 180)) -> None:
         import mujoco
 
         self.model = _scene_model(mjcf)
@@ -106,14 +106,18 @@ class PreviewRenderer:
 
     def frames(self, qpos: np.ndarray, fps: float, out_fps: float = 10.0, human: np.ndarray | None = None,
                parents: tuple[int, ...] = (), side_offset_m: float = 0.9) -> list[np.ndarray]:
-        """RGB frames (H, W, 3) of the robot following ``qpos`` (T, nq: root position, root
-        quaternion wxyz, joint angles) at ``fps``, sampled at ``out_fps``, seen from the side by
-        a camera that tracks the pelvis (position and height). With ``human`` (T, 22, 3: the
-        human joints in the robot's world frame, Z-up, m) and the skeleton's ``parents``, the
-        human is drawn beside the robot, ``side_offset_m`` further along the camera's right."""
+        """RGB frames (H, W, 3, uint8) of the robot following ``qpos`` (T, nq: root position
+        (world, Z-up, m), root quaternion wxyz, joint angles (rad)) at ``fps``, sampled at
+        ``out_fps``, seen from the side by a camera that tracks the pelvis (position and
+        height). With ``human`` (T, 22, 3: the human joints in the robot's world frame, Z-up, m)
+        and the skeleton's ``parents``, the human is drawn beside the robot, ``side_offset_m``
+        further along the camera's right. The simulation state is reset first: an earlier
+        motion leaves nothing behind but, at most, the reused software-GL context rounding a
+        few pixels differently."""
         import mujoco
 
         model, data, renderer = self.model, self.data, self.renderer
+        mujoco.mj_resetData(model, data)
         camera = mujoco.MjvCamera()
         camera.type = mujoco.mjtCamera.mjCAMERA_FREE
         camera.distance, camera.azimuth, camera.elevation = 3.2 if human is not None else 3.0, 90.0, -12.0

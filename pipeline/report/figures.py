@@ -24,8 +24,9 @@ def _pyplot():
 
 
 def _png(fig, dpi: int = 100, tight: bool = True) -> bytes:
-    """The figure as PNG bytes, cropped to what it draws (``tight``: one more layout pass; the
-    figures of a clip page, drawn a dozen times per report, set their margins instead)."""
+    """The figure as PNG bytes: with ``tight`` cropped to what it draws (``bbox_inches="tight"``,
+    one more layout pass when saving), without it the whole figure, for the figures that set
+    their own margins (the clip pages' figures, drawn twice for every clip page)."""
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight" if tight else None, metadata={"Software": None})
     _pyplot().close(fig)
