@@ -73,6 +73,7 @@ stages:
       - stages/curation_summary.py
     params:
       - dataset
+      - sources   # the summary is over the configured sources: removing one reruns it
     metrics:
       - ${catalog.datasets.curation_metrics.path}
 
@@ -120,6 +121,7 @@ stages:
         - retarget
         - robots.${key}
         - body_model
+        - sources   # the configured sources: a removed one's partitions are removed
       outs:
         - ${catalog.datasets.retargeted.path}/robot=${key}
         - ${catalog.datasets.retarget_clip_metrics.path}/robot=${key}
@@ -159,6 +161,7 @@ stages:
     params:
       - robots
       - sources
+      - retarget.method
     metrics:
       - ${catalog.datasets.retarget_quality.path}
 
@@ -267,6 +270,8 @@ stages:
       - pipeline/export/preview.py
       - pipeline/report/clips.py
       - pipeline/retarget
+      - pipeline/robots
+      - pipeline/body_models
     params:
       - report
       - robots

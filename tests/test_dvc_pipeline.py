@@ -166,6 +166,13 @@ def test_one_line_switch_to_the_real_samples(demo, tmp_path_factory):
     assert (library.split[video] == "test_source").all() and (library.split[~video] != "test_source").all()
     # the demo's profile keeps its own tree, untouched by the switch
     assert sorted(p.name for p in (repo / "data" / "synthetic" / "curated").glob("source=*")) == ["source=synthetic"]
+    # a source taken out of the configuration leaves the summaries and the retargeted dataset
+    # (whose stages read the configured sources; its own stages' outputs stay on disk)
+    out = run(f'make shared S="{FAST} {G1_ONLY} ~sources.humanml3d" T="curation_summary retarget@g1"', repo, env)
+    assert {"curation_summary", "retarget@g1"} <= ran_stages(out), out
+    rest = sources - {"humanml3d"}
+    assert set(json.loads((repo / "metrics" / "curation.json").read_text())) == rest
+    assert sorted(p.name for p in (data / "retargeted" / "robot=g1").glob("source=*")) == sorted(f"source={s}" for s in rest)
 
 
 def test_queries_over_the_outputs(demo):
