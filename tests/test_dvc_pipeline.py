@@ -126,6 +126,10 @@ def test_a_threshold_change_reruns_only_what_it_affects(demo, tmp_path_factory):
     assert _params(repo)["curation"]["thresholds"]["root_jerk_max"] == 20
     quality = json.loads((repo / "metrics" / "retarget_quality.json").read_text())
     assert set(quality) == {"g1"} and quality["g1"]["dataset"]["clips"] == stricter["kept_chunks"]
+    # the report covers the configured robot alone (the others' stage outputs stay on disk)
+    report = repo / "data" / "synthetic" / "report"
+    assert (report / "clips" / "g1").is_dir() and not (report / "clips" / "h1_2").exists()
+    assert "h1_2" not in (report / "index.html").read_text()
     out = run(f'make exp S="{settings}"', repo, env)
     assert ran_stages(out) == set(), out
     shown = json.loads(_exp_show(repo, env))
