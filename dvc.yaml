@@ -71,6 +71,8 @@ stages:
     deps:
       - ${catalog.datasets.curation_stats.path}
       - stages/curation_summary.py
+      - pipeline/io
+      - stages/_common.py
     params:
       - dataset
       - sources   # the summary is over the configured sources: removing one reruns it
@@ -272,6 +274,14 @@ stages:
       - pipeline/retarget
       - pipeline/robots
       - pipeline/body_models
+      - pipeline/curation/ground.py
+      - pipeline/io
+      - pipeline/config.py
+      - pipeline/frames.py
+      - pipeline/motion.py
+      - pipeline/rotations.py
+      - pipeline/skeleton.py
+      - stages/_common.py
     params:
       - report
       - robots
@@ -294,6 +304,10 @@ stages:
       - ${catalog.datasets.previews.path}
       - stages/report.py
       - pipeline/report
+      - pipeline/io
+      - pipeline/retarget/metrics.py
+      - pipeline/skeleton.py
+      - stages/_common.py
     params:
       - report
       - retarget.method

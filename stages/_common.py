@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 import shutil
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -69,11 +69,6 @@ def remove_other_sources(root: Path, sources: set[str]) -> None:
         if part.name.removeprefix("source=") not in sources:
             log.info("removing %s: source %s is not configured", part, part.name.removeprefix("source="))
             shutil.rmtree(part)
-
-
-def source_partitions(root: Path, sources: Iterable[str]) -> list[Path]:
-    """The ``source=<name>`` partitions of ``root`` for exactly these sources (those that exist)."""
-    return [root / f"source={s}" for s in sorted(sources) if (root / f"source={s}").is_dir()]
 
 
 def parallel_config(cfg: DictConfig) -> ParallelConfig:

@@ -39,7 +39,7 @@ def selected_chunks(cfg: DictConfig):
     """The report's chunks (robot, source, chunk_id, why), from the dataset method's metrics."""
     metrics = read_partitioned(dataset_path(cfg, "retarget_clip_metrics"), schema.RETARGET_METRICS,
                                columns=["robot", "source", "chunk_id", "method", *schema.QUALITY],
-                               where=ds.field("method") == str(cfg.retarget.method)).to_pandas()
+                               where=ds.field("method") == str(cfg.retarget.method), robots=cfg.robots).to_pandas()
     for column in ("robot", "source"):
         metrics[column] = metrics[column].astype(str)
     return select_clips(metrics, cfg.report.clip_pages_per_source)

@@ -28,19 +28,19 @@ from stages._common import HYDRA, dataset_path, log
 def read(cfg: DictConfig, name: str, robots: list[str], columns: list[str] | None = None,
          where: ds.Expression | None = None) -> pd.DataFrame:
     """The ``robots``' partitions of a hive-partitioned table of the catalog (checked against its
-    schema) as pandas, partition columns as strings. The robots are those of the retargeting
-    summary: a robot taken out of the configuration leaves its stages' old partitions on disk."""
+    schema) as pandas, partition columns as strings. The robots are those of the summaries
+    (retargeted or trained): a robot taken out of the configuration leaves its stages' old
+    partitions on disk, which are not read."""
     table = schema.SCHEMAS[str(cfg.catalog.datasets[name].schema)]
-    ours = ds.field("robot").isin(robots)
-    frame = read_partitioned(dataset_path(cfg, name), table, columns=columns,
-                             where=ours if where is None else ours & where).to_pandas()
+    frame = read_partitioned(dataset_path(cfg, name), table, columns=columns, where=where, robots=robots).to_pandas()
     for column in ("robot", "source"):
         if column in frame:
             frame[column] = frame[column].astype(str)
     return frame
 
 
-def clip_data(cfg: DictConfig, robots: list[str], previews: dict, categories: pd.DataFrame) -> ClipData:
+def clip_data(cfg: DictConfig, robots: list[str], trained: list[str], previews: dict,
+              categories: pd.DataFrame) -> ClipData:
     method = str(cfg.retarget.method)
     metrics = read(cfg, "retarget_clip_metrics", robots)
     dataset = metrics[metrics.method == method]
@@ -52,7 +52,7 @@ def clip_data(cfg: DictConfig, robots: list[str], previews: dict, categories: pd
     keys = set(zip(selected.robot, selected.source, selected.chunk_id))
     frames = read(cfg, "retarget_frames", robots, where=ds.field("chunk_id").isin(sorted(set(selected.chunk_id))))
     frames = frames[[k in keys for k in zip(frames.robot, frames.source, frames.chunk_id)]]
-    tracking = read(cfg, "tracking_clips", robots)
+    tracking = read(cfg, "tracking_clips", trained)
     root = dataset_path(cfg, "previews")
     gifs = {(p["robot"], p["source"], p["chunk_id"]): root / p["path"] for p in previews["previews"]}
     return ClipData(metrics=metrics, frames=frames, values=values, selected=selected, method=method,
@@ -64,8 +64,9 @@ def main(cfg: DictConfig) -> None:
     metrics = {name: json.loads(dataset_path(cfg, name).read_text())
                for name in ("curation_metrics", "retarget_quality", "tracking_metrics")}
     robots = sorted(metrics["retarget_quality"])
+    trained = sorted(r for r in metrics["tracking_metrics"] if r in robots)  # train.robots
     motion = read(cfg, "retargeted", robots, columns=["robot", "source", "chunk_id", "num_frames", "fps"])
-    clips = read(cfg, "motion_clips", robots, columns=["robot", "chunk_id", "clip_source", "category"])
+    clips = read(cfg, "motion_clips", trained, columns=["robot", "chunk_id", "clip_source", "category"])
     parts = tables(metrics["curation_metrics"], metrics["retarget_quality"], metrics["tracking_metrics"],
                    motion, clips)
     previews = json.loads((dataset_path(cfg, "previews") / "index.json").read_text())
@@ -74,7 +75,7 @@ def main(cfg: DictConfig) -> None:
     if out.exists():
         shutil.rmtree(out)
     files = write_report(out, parts, previews["previews"], note, dataset_path(cfg, "previews"),
-                         clip_data(cfg, robots, previews, clips))
+                         clip_data(cfg, robots, trained, previews, clips))
     pages = sum(1 for f in files if Path(f).suffix == ".html")
     log.info("report: %s (%d files, %d pages)", out / "index.html", len(files), pages)
 

@@ -128,8 +128,10 @@ def test_a_threshold_change_reruns_only_what_it_affects(demo, tmp_path_factory):
     assert set(quality) == {"g1"} and quality["g1"]["dataset"]["clips"] == stricter["kept_chunks"]
     # the report covers the configured robot alone (the others' stage outputs stay on disk)
     report = repo / "data" / "synthetic" / "report"
-    assert (report / "clips" / "g1").is_dir() and not (report / "clips" / "h1_2").exists()
-    assert "h1_2" not in (report / "index.html").read_text()
+    index = (report / "index.html").read_text()
+    assert (report / "clips" / "g1").is_dir() and "g1" in index
+    for other in ("h1_2", "g1_29dof"):
+        assert not (report / "clips" / other).exists() and other not in index, other
     out = run(f'make exp S="{settings}"', repo, env)
     assert ran_stages(out) == set(), out
     shown = json.loads(_exp_show(repo, env))
@@ -170,13 +172,15 @@ def test_one_line_switch_to_the_real_samples(demo, tmp_path_factory):
     assert (library.split[video] == "test_source").all() and (library.split[~video] != "test_source").all()
     # the demo's profile keeps its own tree, untouched by the switch
     assert sorted(p.name for p in (repo / "data" / "synthetic" / "curated").glob("source=*")) == ["source=synthetic"]
-    # a source taken out of the configuration leaves the summaries and the retargeted dataset
-    # (whose stages read the configured sources; its own stages' outputs stay on disk)
+    # a source taken out of the configuration drops out of the summaries and of the retargeting
+    # tables (whose stages read the configured sources; its own stages' outputs stay on disk)
     out = run(f'make shared S="{FAST} {G1_ONLY} ~sources.humanml3d" T="curation_summary retarget@g1"', repo, env)
     assert {"curation_summary", "retarget@g1"} <= ran_stages(out), out
     rest = sources - {"humanml3d"}
     assert set(json.loads((repo / "metrics" / "curation.json").read_text())) == rest
-    assert sorted(p.name for p in (data / "retargeted" / "robot=g1").glob("source=*")) == sorted(f"source={s}" for s in rest)
+    for table in ("retargeted", "retarget_metrics", "retarget_frames"):
+        partitions = sorted(p.name for p in (data / table / "robot=g1").glob("source=*"))
+        assert partitions == sorted(f"source={s}" for s in rest), (table, partitions)
 
 
 def test_queries_over_the_outputs(demo):

@@ -164,6 +164,17 @@ def test_pandas_can_ask_why_a_chunk_was_dropped(tmp_path, motions):
     assert read_partitioned(tmp_path / "curated", schema.CURATED_CHUNK, sources=["none"]).num_rows == 0
     joints = np.stack(table.column("joints")[0].as_py()).reshape(-1, 22, 3)
     assert joints.shape[0] == table.column("num_frames")[0].as_py()
+    # robot partitions: a stale robot's shard of another schema (an older version) is not opened
+    # when the configured robots are named, and is refused when it is read
+    kept = chunks_to_table([p for p in pairs if p[0].kept])
+    write_table(kept, tmp_path / "by_robot" / "robot=g1" / "source=synthetic" / "part-00000.parquet", schema.CURATED_CHUNK)
+    write_table(chunk_report_table(pairs), tmp_path / "by_robot" / "robot=old" / "source=synthetic" / "part-00000.parquet",
+                schema.CHUNK_REPORT)
+    ours = read_partitioned(tmp_path / "by_robot", schema.CURATED_CHUNK, robots=["g1"], sources=["synthetic"])
+    assert ours.num_rows == kept.num_rows
+    assert set(ours.column("robot").to_pylist()) == {"g1"} and set(ours.column("source").to_pylist()) == {"synthetic"}
+    with pytest.raises(schema.SchemaError, match="robot=old"):
+        read_partitioned(tmp_path / "by_robot", schema.CURATED_CHUNK)
 
 
 def test_a_killed_writer_s_temporary_file_goes_with_the_next_write(tmp_path):

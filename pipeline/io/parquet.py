@@ -98,14 +98,17 @@ def shard_paths(directory: str | Path) -> list[Path]:
 
 
 def read_partitioned(root: str | Path, schema: pa.Schema, sources: Iterable[str] | None = None,
-                     columns: list[str] | None = None, where: ds.Expression | None = None) -> pa.Table:
+                     columns: list[str] | None = None, where: ds.Expression | None = None,
+                     robots: Iterable[str] | None = None) -> pa.Table:
     """Every shard under a hive-partitioned ``root`` (``source=<name>/part-*.parquet``, or
-    ``robot=<r>/source=<s>/...``), or with ``sources`` only those sources' partitions, each
+    ``robot=<r>/source=<s>/...``), or with ``sources`` / ``robots`` only those sources' / robots'
+    partitions (the others, which an earlier configuration may have left, are not opened), each
     checked against ``schema``, as one table with the partition columns added (an empty table of
     ``schema`` when there are no shards); ``columns`` and ``where`` (a pyarrow dataset
     expression) read only those columns and rows."""
     root = Path(root)
-    dirs = [root] if sources is None else [root / f"source={s}" for s in sorted(sources)]
+    tops = [root] if robots is None else [root / f"robot={r}" for r in sorted(robots)]
+    dirs = tops if sources is None else [top / f"source={s}" for top in tops for s in sorted(sources)]
     paths = sorted(p for d in dirs for p in d.rglob("part-*.parquet"))
     for path in paths:
         check_schema(pq.read_schema(path), schema, str(path))
