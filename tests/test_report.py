@@ -121,16 +121,19 @@ def test_failing_frames_and_foot_values_of_one_chunk():
     assert np.isnan(values.loc["b", "contact_height_cm"])  # never in contact
 
 
-def test_a_reused_preview_renderer_draws_each_motion_as_a_fresh_one_does():
-    """The previews stage renders all of a robot's motions with one renderer: a motion drawn
-    after another (the robot and the human skeleton beside it) comes out as it does from a new
-    renderer, up to the rounding of a few pixels by the reused software-GL context."""
+def render_reused_and_fresh(out: str) -> None:
+    """Frames of two motions of the 29-DoF G1 (its light follows the pelvis) with the human
+    skeleton beside it: both drawn by one renderer, and the second again by a new one, saved to
+    ``out`` (npz). Run in a process of its own, where MuJoCo is first imported with the GL
+    backend the previews use (it picks its backend once, at import)."""
     from pipeline.export.preview import PreviewRenderer, gl_status
     from pipeline.skeleton import SMPL_PARENTS
     from tests.conftest import SHARED
 
-    assert gl_status()[0], gl_status()[1]
-    mjcf = SHARED / "robots" / "g1_29dof" / "g1.xml"  # its light follows the pelvis
+    ok, detail = gl_status()
+    if not ok:
+        raise SystemExit(detail)
+    mjcf = SHARED / "robots" / "g1_29dof" / "g1.xml"
     rng = np.random.default_rng(3)
     motions = []
     for shift in (0.0, 1.5):  # two motions in different places, joints bent at random
@@ -145,7 +148,27 @@ def test_a_reused_preview_renderer_draws_each_motion_as_a_fresh_one_does():
         after = renderer.frames(motions[1][0], 30.0, 30.0, motions[1][1], SMPL_PARENTS)
     with PreviewRenderer(mjcf, (160, 120)) as fresh:
         alone = fresh.frames(motions[1][0], 30.0, 30.0, motions[1][1], SMPL_PARENTS)
-    assert len(after) == len(alone) == 6 and after[0].shape == (120, 160, 3) and after[0].dtype == np.uint8
+    np.savez(out, first=np.stack(first), after=np.stack(after), alone=np.stack(alone))
+
+
+def test_a_reused_preview_renderer_draws_each_motion_as_a_fresh_one_does(tmp_path):
+    """The previews stage renders all of a robot's motions with one renderer: a motion drawn
+    after another (the robot and the human skeleton beside it) comes out as it does from a new
+    renderer, up to the rounding of a few pixels by the reused software-GL context."""
+    import os
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    out = tmp_path / "frames.npz"
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    code = f"from tests.test_report import render_reused_and_fresh; render_reused_and_fresh({str(out)!r})"
+    run = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    frames = np.load(out)
+    first, after, alone = frames["first"], frames["after"], frames["alone"]
+    assert after.shape == alone.shape == (6, 120, 160, 3) and after.dtype == np.uint8
     assert (first[0] != after[0]).any(-1).mean() > 0.02  # the two motions look different
     for a, b in zip(after, alone):
         differs = np.abs(a.astype(int) - b).max(-1)
