@@ -22,18 +22,21 @@ def get_body_model(name: str, model_dir: str | None = None, gender: str = "neutr
     arguments that define it: Anny has no gender, model files or beta count (its shape is its
     phenotypes), so every call for it returns the same model whatever those arguments are."""
     if name == "anny":
-        return _build("anny", None, "neutral", 0)
+        return _anny()
     if name == "smplx":
-        return _build("smplx", model_dir, gender, num_betas)
+        return _smplx(model_dir, gender, num_betas)
     raise ValueError(f"unknown body model {name!r}; expected 'anny' or 'smplx'")
 
 
-@functools.lru_cache(maxsize=8)
-def _build(name: str, model_dir: str | None, gender: str, num_betas: int) -> BodyModel:
-    if name == "anny":
-        from pipeline.body_models.anny_body import AnnyBody
+@functools.lru_cache(maxsize=1)
+def _anny() -> BodyModel:
+    from pipeline.body_models.anny_body import AnnyBody
 
-        return AnnyBody()
+    return AnnyBody()
+
+
+@functools.lru_cache(maxsize=8)
+def _smplx(model_dir: str | None, gender: str, num_betas: int) -> BodyModel:
     from pipeline.body_models.smplx_body import MissingModelFile, SmplxBody
 
     if not model_dir:
