@@ -39,7 +39,6 @@ datasets:
     path: ${...roots.shared}/motions/phuma_smplx
     format: smplx_params
     license: research use only (motion derived from a research dataset)
-    role: test  # tracking test source, never trained on (video-derived: the paper's unseen-video role)
     read: {reader: smpl_params, fps: 30}
   humanml3d:
     description: HumanML3D SMPL joint positions (T, 22, 3), Y-up, 20 fps.

@@ -185,6 +185,7 @@ stages:
         - train.robots
         - robots.${item}
         - sources
+        - test_sources
       outs:
         - ${catalog.datasets.motion_library.path}/robot=${item}
         - ${catalog.datasets.motion_clips.path}/robot=${item}

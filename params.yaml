@@ -37,7 +37,6 @@ catalog:
       path: ../shared/motions/phuma_smplx
       format: smplx_params
       license: research use only (motion derived from a research dataset)
-      role: test
       read:
         reader: smpl_params
         fps: 30
@@ -296,6 +295,7 @@ sources:
     read:
       reader: synthetic
 dataset: synthetic
+test_sources: []
 curation:
   filter:
     root_cutoff_hz: 3.0

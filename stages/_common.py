@@ -90,10 +90,15 @@ def require_train_robot(cfg: DictConfig) -> str:
 
 
 def test_sources(cfg: DictConfig) -> tuple[str, ...]:
-    """Configured sources whose catalog entry has ``role: test`` (tracking test sets, never
-    trained on)."""
-    return tuple(sorted(s for s, src in cfg.sources.items()
-                        if cfg.catalog.datasets[src.catalog].get("role") == "test"))
+    """The dataset profile's ``test_sources``: sources that are tracking test sets of their own,
+    never trained on. Each must be a configured source (a typo or a removed source would
+    otherwise leave the test set silently empty)."""
+    names = tuple(sorted(cfg.get("test_sources") or ()))
+    unknown = sorted(set(names) - set(cfg.sources))
+    if unknown:
+        raise SystemExit(f"test_sources {unknown} are not configured sources {sorted(cfg.sources)}: "
+                         "take them out of test_sources too (e.g. ~test_sources or test_sources=[...])")
+    return names
 
 
 def robot_dir(cfg: DictConfig, dataset: str, robot: str) -> Path:

@@ -1,7 +1,8 @@
 """Stage ``evaluate_tracking@<robot>``: the paper's tracking evaluation of every policy in
 ``train.evaluation.policies`` (``pd_replay``: the zero-learning baseline; ``teacher``: full-state
 tracking; ``student``: pelvis-only path following) on every test set: ``held_out`` (the clips
-held out of training) and each configured source whose catalog entry has ``role: test``.
+held out of training) and each of the library's test sources (the configured sources whose
+role is ``test``, recorded in the library when it was built).
 
 Writes ``tracking/robot=<robot>/part-00000.parquet`` (one row per policy, test set and clip: error
 curve summary, failure step and success per threshold) and ``tracking_stats/robot=<robot>/summary.json``
@@ -24,17 +25,18 @@ from pipeline.learning.evaluate import evaluate_clips, pd_replay, policy_control
 from pipeline.learning.motion_library import MotionLibrary
 from pipeline.learning.train import load_policy, make_env
 from stages._common import (
-    HYDRA, fresh_dir, log, require_train_robot, robot_config, robot_dir, test_sources, train_config,
+    HYDRA, fresh_dir, log, require_train_robot, robot_config, robot_dir, train_config,
 )
 
 #: What decides success for each policy (paper 5.4: the student follows the pelvis path).
 CRITERION = {"pd_replay": "body", "teacher": "body", "student": "pelvis"}
 
 
-def test_sets(library: MotionLibrary, sources: tuple[str, ...]) -> dict[str, np.ndarray]:
-    """Clip indices of each test set."""
+def test_sets(library: MotionLibrary) -> dict[str, np.ndarray]:
+    """Clip indices of each test set: ``held_out`` and one per test source of the library (a test
+    source that kept no clip is an empty set, reported as such)."""
     sets = {"held_out": np.flatnonzero(library.splits == "held_out")}
-    for source in sources:
+    for source in library.test_sources:
         sets[source] = np.flatnonzero((library.splits == "test_source") & (library.sources == source))
     return sets
 
@@ -57,7 +59,7 @@ def main(cfg: DictConfig) -> None:
             checkpoint = robot_dir(cfg, "policies", name) / f"{policy}.pt"
             controller = policy_controller(load_policy(policy, checkpoint, env, settings.runner))
         summary[policy] = {}
-        for test_set, clips in test_sets(library, test_sources(cfg)).items():
+        for test_set, clips in test_sets(library).items():
             rows = evaluate_clips(env, controller, clips.tolist(), CRITERION[policy], thresholds) \
                 if len(clips) else pd.DataFrame(columns=[f.name for f in schema.TRACKING][2:])
             rows.insert(0, "policy", policy)

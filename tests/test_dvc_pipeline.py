@@ -17,6 +17,7 @@ import yaml
 
 from pipeline.retarget.metrics import PLANTED_GOALS, QUALITY_GOALS
 from pipeline.config import compose
+from pipeline.learning.motion_library import MotionLibrary
 from tests.chromium import crawl
 from stages.export import export_model
 from tests.test_exporters import read_back
@@ -166,7 +167,7 @@ def test_one_line_switch_to_the_real_samples(demo, tmp_path_factory):
     assert set(quality) == {"g1"} and quality["g1"]["dataset"]["clips"] == kept
     library = pd.read_parquet(data / "motion_clips" / "robot=g1")
     assert len(library) == kept and set(library.clip_source) == sources
-    # the video-derived source has the catalog role `test`: a tracking test set, never trained on
+    # the video-derived source is the profile's test source: a tracking test set, never trained on
     video = library.clip_source == "phuma_smplx"
     assert video.sum() == metrics["phuma_smplx"]["kept_chunks"] > 0
     assert (library.split[video] == "test_source").all() and (library.split[~video] != "test_source").all()
@@ -174,13 +175,27 @@ def test_one_line_switch_to_the_real_samples(demo, tmp_path_factory):
     assert sorted(p.name for p in (repo / "data" / "synthetic" / "curated").glob("source=*")) == ["source=synthetic"]
     # a source taken out of the configuration drops out of the summaries and of the retargeting
     # tables (whose stages read the configured sources; its own stages' outputs stay on disk)
-    out = run(f'make shared S="{FAST} {G1_ONLY} ~sources.humanml3d" T="curation_summary retarget@g1"', repo, env)
-    assert {"curation_summary", "retarget@g1"} <= ran_stages(out), out
+    out = run(f'make shared S="{FAST} {G1_ONLY} ~sources.humanml3d" T="curation_summary motion_library@g1"', repo, env)
+    assert {"curation_summary", "retarget@g1", "motion_library@g1"} <= ran_stages(out), out
     rest = sources - {"humanml3d"}
     assert set(json.loads((repo / "metrics" / "curation.json").read_text())) == rest
     for table in ("retargeted", "retarget_metrics", "retarget_frames"):
         partitions = sorted(p.name for p in (data / table / "robot=g1").glob("source=*"))
         assert partitions == sorted(f"source={s}" for s in rest), (table, partitions)
+    # another test source (a parameter the motion library declares) rebuilds it alone, and the
+    # library records it for the evaluation
+    out = run(f'make shared S="{FAST} {G1_ONLY} ~sources.humanml3d test_sources=[cmu_bvh]" '
+              'T="motion_library@g1"', repo, env)
+    assert ran_stages(out) == {"motion_library@g1"}, out
+    library = pd.read_parquet(data / "motion_clips" / "robot=g1")
+    mocap = library.clip_source == "cmu_bvh"
+    assert mocap.sum() == metrics["cmu_bvh"]["kept_chunks"] > 0 and set(library.clip_source) == rest
+    assert (library.split[mocap] == "test_source").all() and (library.split[~mocap] != "test_source").all()
+    assert MotionLibrary.load(data / "motion_library" / "robot=g1" / "library.npz").test_sources == ("cmu_bvh",)
+    # a test source that is not a configured source is refused, naming it
+    out = run(f'make shared S="{FAST} {G1_ONLY} ~sources.humanml3d test_sources=[humanml3d]" '
+              'T="motion_library@g1"', repo, env, check=False)
+    assert "Error" in out and "test_sources ['humanml3d'] are not configured sources" in out, out
 
 
 def test_queries_over_the_outputs(demo):

@@ -207,6 +207,8 @@ def test_library_round_trips_and_selects(tmp_path, library):
     library.save(tmp_path / "lib.npz")
     loaded = MotionLibrary.load(tmp_path / "lib.npz")
     assert loaded.body_names == library.body_names and np.array_equal(loaded.qpos, library.qpos)
+    # the library records its test sources (the evaluation's test sets), kept through a round trip
+    assert library.test_sources == loaded.test_sources == ("video",)
     train = training_clips(loaded, 1)
     assert (train.splits == "train").all() and len(set(train.categories)) == train.num_clips
     assert np.array_equal(train.qpos[: train.lengths[0]],

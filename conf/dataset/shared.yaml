@@ -2,6 +2,9 @@
 # The real sample motions in ${catalog.roots.shared}/motions (default ../shared/motions).
 # Switch with: dvc exp run -S dataset=shared   (or python -m stages.<name> dataset=shared ...)
 dataset: shared
+# Sources that are tracking test sets of their own, never trained on (the video-derived PHUMA clip:
+# the paper's unseen-video role). The motion library declares this key and records it.
+test_sources: [phuma_smplx]
 sources:
   cmu_bvh:
     catalog: cmu_bvh

@@ -3,6 +3,7 @@
 defaults:
   - /synthetic@sources.synthetic.generator: default
 dataset: synthetic
+test_sources: []   # sources that are tracking test sets of their own, never trained on
 sources:
   synthetic:
     catalog: synthetic

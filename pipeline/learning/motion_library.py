@@ -25,6 +25,7 @@ _PER_FRAME = ("qpos", "qvel", "body_pos", "body_quat", "body_lin_vel", "body_ang
 class MotionLibrary:
     fps: float
     body_names: tuple[str, ...]
+    test_sources: tuple[str, ...]  # the sources whose clips are all ``test_source`` (empty or not)
     chunk_ids: np.ndarray  # (C,) str
     clip_ids: np.ndarray
     sources: np.ndarray
@@ -61,7 +62,8 @@ class MotionLibrary:
         from pipeline.io.parquet import atomic_write_bytes
 
         buffer = io.BytesIO()
-        np.savez(buffer, fps=self.fps, body_names=np.array(self.body_names), **{
+        np.savez(buffer, fps=self.fps, body_names=np.array(self.body_names),
+                 test_sources=np.array(self.test_sources, dtype=str), **{
             k: getattr(self, k) for k in ("chunk_ids", "clip_ids", "sources", "splits", "categories",
                                            "starts", "lengths", *_PER_FRAME)})
         atomic_write_bytes(path, buffer.getvalue())
@@ -69,8 +71,9 @@ class MotionLibrary:
     @staticmethod
     def load(path: str | Path) -> MotionLibrary:
         with np.load(path, allow_pickle=False) as data:
-            return MotionLibrary(fps=float(data["fps"]), body_names=tuple(data["body_names"].tolist()),
-                                 **{k: data[k] for k in data.files if k not in ("fps", "body_names")})
+            tuples = ("body_names", "test_sources")
+            return MotionLibrary(fps=float(data["fps"]), **{k: tuple(data[k].tolist()) for k in tuples},
+                                 **{k: data[k] for k in data.files if k not in ("fps", *tuples)})
 
 
 def foot_bodies(body_names) -> list[int]:
@@ -141,12 +144,11 @@ def build_library(mjcf: str | Path, rows, fps: float, test_fraction: float, thre
         meta["lengths"].append(len(ref["qpos"]))
     lengths = np.array(meta.pop("lengths"), dtype=int)
     return MotionLibrary(
-        fps=fps, body_names=tuple(model.body(b).name for b in bodies),
+        fps=fps, body_names=tuple(model.body(b).name for b in bodies), test_sources=tuple(sorted(test_sources)),
         **{k: np.array(v, dtype=str) for k, v in meta.items()},
         starts=np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(int), lengths=lengths,
         **{k: np.concatenate(v) for k, v in parts.items()},
     )
-
 
 
 def standing_library(robot, seconds: float, fps: float, thresholds) -> MotionLibrary:
