@@ -74,6 +74,11 @@ datasets:
     license: Apache-2.0 (PHUMA repository); meshes by Unitree
 
   # ---------------------------------------------------------------- pipeline tables (outputs)
+  settings:
+    description: The resolved settings of every robot (robot=<name>.json) and the configured sources (sources.json) that the stages run with; the stages depend on these files rather than declaring the settings as DVC parameters (stages/settings.py says why).
+    path: ${...roots.data}/settings
+    format: json
+    license: Apache-2.0 (this project)
   human_motion:
     description: Canonical human motion, one row per clip (ingest output).
     path: ${...roots.data}/human_motion

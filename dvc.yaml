@@ -5,6 +5,18 @@ vars:
   - hydra: --config-path=.. --config-name=params hydra.run.dir=. hydra.output_subdir=null hydra/job_logging=stdout
 
 stages:
+  settings:   # robots and sources once, as files the stages depend on (see stages/settings.py)
+    cmd: python -m stages.settings ${hydra}
+    deps:
+      - stages/settings.py
+      - stages/_common.py
+      - pipeline/io/parquet.py
+    params:
+      - robots
+      - sources
+    outs:
+      - ${catalog.datasets.settings.path}
+
   ingest:
     foreach: ${sources}
     do:
@@ -69,13 +81,13 @@ stages:
   curation_summary:
     cmd: python -m stages.curation_summary ${hydra}
     deps:
+      - ${catalog.datasets.settings.path}/sources.json   # the configured sources: removing one reruns the summary
       - ${catalog.datasets.curation_stats.path}
       - stages/curation_summary.py
       - pipeline/io
       - stages/_common.py
     params:
       - dataset
-      - sources   # the summary is over the configured sources: removing one reruns it
     metrics:
       - ${catalog.datasets.curation_metrics.path}
 
@@ -84,6 +96,8 @@ stages:
     do:
       cmd: python -m stages.shape ${hydra} robot_name=${key}
       deps:
+        - ${catalog.datasets.settings.path}/robot=${key}.json
+        - ${catalog.datasets.settings.path}/sources.json
         - ${item.mjcf}
         - stages/shape.py
         - pipeline/retarget/shape.py
@@ -94,9 +108,7 @@ stages:
         - pipeline/io
         - stages/_common.py
       params:
-        - robots.${key}
         - body_model
-        - sources
       outs:
         - ${catalog.datasets.body_shape.path}/robot=${key}
 
@@ -105,6 +117,8 @@ stages:
     do:
       cmd: python -m stages.retarget ${hydra} robot_name=${key}
       deps:
+        - ${catalog.datasets.settings.path}/robot=${key}.json
+        - ${catalog.datasets.settings.path}/sources.json   # the configured sources: a removed one's partitions are removed
         - ${item.mjcf}
         - ${catalog.datasets.curated_chunks.path}
         - ${catalog.datasets.body_shape.path}/robot=${key}
@@ -121,9 +135,7 @@ stages:
         - stages/_common.py
       params:
         - retarget
-        - robots.${key}
         - body_model
-        - sources   # the configured sources: a removed one's partitions are removed
       outs:
         - ${catalog.datasets.retargeted.path}/robot=${key}
         - ${catalog.datasets.retarget_clip_metrics.path}/robot=${key}
@@ -138,6 +150,8 @@ stages:
     do:
       cmd: python -m stages.export --format all --robot ${key} --config params.yaml --out ${catalog.datasets.exports.path}/robot=${key} --timing ${catalog.datasets.timings.path}/export-${key}.json
       deps:
+        - ${catalog.datasets.settings.path}/robot=${key}.json
+        - ${catalog.datasets.settings.path}/sources.json
         - ${item.mjcf}
         - ${catalog.datasets.retargeted.path}/robot=${key}
         - stages/export.py
@@ -147,8 +161,6 @@ stages:
         - pipeline/io
       params:
         - export
-        - robots.${key}
-        - sources
       outs:
         - ${catalog.datasets.exports.path}/robot=${key}
       metrics:
@@ -157,12 +169,11 @@ stages:
   retarget_summary:
     cmd: python -m stages.retarget_summary ${hydra}
     deps:
+      - ${catalog.datasets.settings.path}   # the configured robots and sources
       - ${catalog.datasets.retarget_clip_metrics.path}
       - stages/retarget_summary.py
       - pipeline/retarget/metrics.py
     params:
-      - robots
-      - sources
       - retarget.method
     metrics:
       - ${catalog.datasets.retarget_quality.path}
@@ -172,6 +183,8 @@ stages:
     do:
       cmd: python -m stages.motion_library ${hydra} robot_name=${item}
       deps:
+        - ${catalog.datasets.settings.path}/robot=${item}.json
+        - ${catalog.datasets.settings.path}/sources.json
         - ${catalog.datasets.retargeted.path}/robot=${item}
         - stages/motion_library.py
         - pipeline/learning/motion_library.py
@@ -183,8 +196,6 @@ stages:
       params:
         - train.library
         - train.robots
-        - robots.${item}
-        - sources
         - test_sources
       outs:
         - ${catalog.datasets.motion_library.path}/robot=${item}
@@ -195,6 +206,7 @@ stages:
     do:
       cmd: python -m stages.train_policy ${hydra} robot_name=${item} policy=teacher
       deps:
+        - ${catalog.datasets.settings.path}/robot=${item}.json
         - ${catalog.datasets.motion_library.path}/robot=${item}
         - stages/train_policy.py
         - pipeline/learning
@@ -204,7 +216,6 @@ stages:
         - stages/_common.py
       params: &learning_params
         - train
-        - robots.${item}
       outs:
         - ${catalog.datasets.policies.path}/robot=${item}/teacher.pt
         - ${catalog.datasets.training_curves.path}/robot=${item}/part-teacher.parquet
@@ -217,6 +228,7 @@ stages:
     do:
       cmd: python -m stages.train_policy ${hydra} robot_name=${item} policy=student
       deps:
+        - ${catalog.datasets.settings.path}/robot=${item}.json
         - ${catalog.datasets.motion_library.path}/robot=${item}
         - ${catalog.datasets.policies.path}/robot=${item}/teacher.pt
         - stages/train_policy.py
@@ -238,6 +250,7 @@ stages:
     do:
       cmd: python -m stages.evaluate_tracking ${hydra} robot_name=${item}
       deps:
+        - ${catalog.datasets.settings.path}/robot=${item}.json
         - ${catalog.datasets.motion_library.path}/robot=${item}
         - ${catalog.datasets.policies.path}/robot=${item}/teacher.pt
         - ${catalog.datasets.policies.path}/robot=${item}/student.pt
@@ -265,6 +278,7 @@ stages:
   previews:
     cmd: python -m stages.previews ${hydra}
     deps:
+      - ${catalog.datasets.settings.path}   # the configured robots
       - ${catalog.datasets.retargeted.path}
       - ${catalog.datasets.retarget_clip_metrics.path}
       - ${catalog.datasets.curated_chunks.path}
@@ -285,7 +299,6 @@ stages:
       - stages/_common.py
     params:
       - report
-      - robots
       - retarget
       - body_model
     outs:

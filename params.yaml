@@ -76,6 +76,14 @@ catalog:
       path: ../shared/robots/h1_2/custom.xml
       format: mjcf
       license: Apache-2.0 (PHUMA repository); meshes by Unitree
+    settings:
+      description: The resolved settings of every robot (robot=<name>.json) and the
+        configured sources (sources.json) that the stages run with; the stages depend
+        on these files rather than declaring the settings as DVC parameters (stages/settings.py
+        says why).
+      path: data/synthetic/settings
+      format: json
+      license: Apache-2.0 (this project)
     human_motion:
       description: Canonical human motion, one row per clip (ingest output).
       path: data/synthetic/human_motion

@@ -139,6 +139,26 @@ def test_a_threshold_change_reruns_only_what_it_affects(demo, tmp_path_factory):
     assert "root_jerk_max" in json.dumps(shown)
 
 
+def test_a_robot_setting_reruns_that_robots_stages_alone(demo, tmp_path_factory):
+    """Each robot's stages depend on its own settings file (``settings/robot=<r>.json``, written
+    by the ``settings`` stage), not on every robot's settings: a changed H1-2 setting reruns the
+    H1-2's shape fit and retargeting and none of the other robots'; a robot taken out of the
+    configuration reruns the stages over every robot (the summary), and nothing else."""
+    repo = clone(tmp_path_factory, demo[0], "robot-setting")
+    env = demo[1]
+    settings = repo / "data" / "synthetic" / "settings"
+    g1 = (settings / "robot=g1.json").read_bytes()
+    targets = "retarget@g1 retarget@h1_2 retarget@g1_29dof retarget_summary"
+    out = run(f'make repro S="robots.h1_2.limit_factor=0.95" T="{targets}"', repo, env)
+    assert ran_stages(out) == {"settings", "shape@h1_2", "retarget@h1_2", "retarget_summary"}, out
+    assert json.loads((settings / "robot=h1_2.json").read_text())["limit_factor"] == 0.95
+    assert (settings / "robot=g1.json").read_bytes() == g1
+    out = run('make repro S="robots.h1_2.limit_factor=0.95 ~robot@robots.g1_29dof" T="retarget_summary"', repo, env)
+    assert ran_stages(out) == {"settings", "retarget_summary"}, out
+    assert sorted(p.name for p in settings.glob("robot=*.json")) == ["robot=g1.json", "robot=h1_2.json"]
+    assert set(json.loads((repo / "metrics" / "retarget_quality.json").read_text())) == {"g1", "h1_2"}
+
+
 def _exp_show(repo, env) -> str:
     out = run('make --no-print-directory dvc ARGS="exp show --json"', repo, env)
     return out[out.index("["):]

@@ -1,0 +1,38 @@
+"""Stage ``settings``: the resolved robot and source settings every later stage runs with, one
+small JSON file each: ``settings/robot=<name>.json`` (``robots.<name>``) and
+``settings/sources.json`` (``sources``), under the profile's data tree.
+
+The stages that read those settings depend on these files instead of declaring the settings as
+DVC parameters: DVC copies every declared parameter into ``dvc.lock`` for each stage that
+declares it and rewrites the whole lock after every stage, so a robot's settings declared by
+each of its stages made the lock grow with robots times stages and every stage's bookkeeping
+slower. The files hold exactly what the stages read (the same composition, resolved), so a
+changed setting reruns this stage first and then the stages of what changed: one robot's file
+for that robot's stages, ``sources.json`` for those that read the configured sources. A robot
+or source taken out of the configuration leaves the folder (DVC clears a stage's outputs before
+it runs), which reruns the stages that depend on the whole folder.
+"""
+
+from __future__ import annotations
+
+import hydra
+from omegaconf import DictConfig
+
+from pipeline.io.parquet import write_json
+from stages._common import HYDRA, dataset_path, log, plain
+
+
+@hydra.main(**HYDRA)
+def main(cfg: DictConfig) -> None:
+    out = dataset_path(cfg, "settings")
+    out.mkdir(parents=True, exist_ok=True)
+    for old in out.glob("robot=*.json"):   # robots an earlier configuration had
+        old.unlink()
+    for name in sorted(cfg.robots):
+        write_json(out / f"robot={name}.json", plain(cfg.robots[name]))
+    write_json(out / "sources.json", plain(cfg.sources))
+    log.info("settings of %d robots and %d sources in %s", len(cfg.robots), len(cfg.sources), out)
+
+
+if __name__ == "__main__":
+    main()
