@@ -13,15 +13,16 @@ step). ``--as-robot``: write the motion in another robot's joint layout and mode
 as the 29-DoF one: its extra joints held at ``export.fill``, 0 rad, by name; see
 :mod:`pipeline.robots.layouts`). Every folder gets ``manifest.json`` (model, joint and body order,
 rate, quaternion order, clips; :mod:`pipeline.export.trainers`). Trailing arguments are Hydra
-overrides. The seconds and clips/s of each format go to ``timings/export-<robot>.json`` when
-``--timing`` is given (the DVC stage does).
+overrides. Each clip is written in every format in turn, so its reference states (MuJoCo's kinematics at
+the export rate) are computed once for all formats. The seconds and clips/s of each format, and
+the seconds of those shared states, go to ``timings/export-<robot>.json`` when ``--timing`` is
+given (the DVC stage does).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -95,18 +96,17 @@ def main(argv: list[str]) -> list[dict]:
         meta = {**clip.meta, "layout_from": args.robot, "dropped_joints": list(dropped)} if args.as_robot else clip.meta
         converted.append(MotionClip(clip.clip_id, clip.fps, clip.root_pos, clip.root_quat, joints, clip.contacts, meta))
     clips = converted
-    formats = list(cfg.export.formats) if args.format == "all" else [args.format]
-    manifests, timing = [], {}
-    for fmt in formats:
-        start = time.perf_counter()
-        out = args.out / fmt if args.format == "all" else args.out
-        manifests.append(export_clips(clips, model, fmt, fps, out))
-        seconds = time.perf_counter() - start
-        timing[fmt] = {"clips": len(clips), "seconds": seconds, "clips_per_second": len(clips) / max(seconds, 1e-9)}
+    formats = {fmt: args.out / fmt for fmt in cfg.export.formats} if args.format == "all" else {args.format: args.out}
+    manifests, seconds = export_clips(clips, model, formats, fps)
+    timing = {fmt: {"clips": len(clips), "seconds": seconds[fmt], "clips_per_second": len(clips) / max(seconds[fmt], 1e-9)}
+              for fmt in formats}
+    for fmt, out in formats.items():
         print(f"{fmt}: {len(clips)} clips of {model.name} at {fps:g} fps in {out} ({timing[fmt]['clips_per_second']:.1f} clips/s)")
+    print(f"reference states of {len(clips)} clips at {fps:g} fps, shared by the formats: {seconds['reference_states']:.2f} s")
     if args.timing:
-        write_json(args.timing, {"stage": f"export@{args.robot}", "formats": timing})
-    return manifests
+        write_json(args.timing, {"stage": f"export@{args.robot}", "formats": timing,
+                                 "reference_states_seconds": seconds["reference_states"]})
+    return list(manifests.values())
 
 
 if __name__ == "__main__":

@@ -123,7 +123,7 @@ def read_back(fmt: str, path: Path, model: ExportModel) -> dict:
 def test_each_format_round_trips_to_the_robots_kinematics(setup, tmp_path, fmt):
     cfg, clips = setup
     model = export_model(cfg, "g1_29dof")
-    manifest = export_clips(clips["g1_29dof"], model, fmt, FPS, tmp_path)
+    manifest = export_clips(clips["g1_29dof"], model, {fmt: tmp_path}, FPS)[0][fmt]
     assert manifest["joint_names"] == list(model.joint_names) and len(model.joint_names) == 29
     assert manifest["body_names"][-30:] == list(model.body_names) and len(model.body_names) == 30
     assert json.loads((tmp_path / "manifest.json").read_text()) == manifest
@@ -178,6 +178,24 @@ def _rotations(qpos):
     return quat_to_matrix(qpos[:, 3:7])
 
 
+def test_formats_written_together_equal_each_written_alone(setup, tmp_path):
+    """Written in one pass (each clip's reference states computed once and shared by the
+    formats), every format's files are those it writes alone: no writer changes what the next
+    one reads."""
+    cfg, clips = setup
+    model = export_model(cfg, "g1_29dof")
+    together = {fmt: tmp_path / "together" / fmt for fmt in sorted(FORMATS)}
+    manifests, seconds = export_clips(clips["g1_29dof"], model, together, FPS)
+    assert set(seconds) == {*FORMATS, "reference_states"} and seconds["reference_states"] > 0
+    for fmt in sorted(FORMATS, reverse=True):  # another order, a fresh model
+        alone = tmp_path / "alone" / fmt
+        assert export_clips(clips["g1_29dof"], export_model(cfg, "g1_29dof"), {fmt: alone}, FPS)[0][fmt] == manifests[fmt]
+        files = sorted(p.name for p in together[fmt].iterdir())
+        assert files == sorted(p.name for p in alone.iterdir()) and len(files) > len(clips["g1_29dof"])
+        for name in files:
+            assert (together[fmt] / name).read_bytes() == (alone / name).read_bytes(), (fmt, name)
+
+
 def test_the_23_dof_g1_exports_in_the_29_dof_layout(setup, tmp_path):
     """--as-robot: the 23-DoF G1's motion in the 29-DoF model, wrists held straight by name; the
     legs land where the 23-DoF model puts them."""
@@ -187,7 +205,7 @@ def test_the_23_dof_g1_exports_in_the_29_dof_layout(setup, tmp_path):
     joints, dropped = convert_layout(clip.joints, g1.joint_names, g29.joint_names)
     assert dropped == ()
     padded = MotionClip(clip.clip_id, clip.fps, clip.root_pos, clip.root_quat, joints, clip.contacts, {})
-    manifest = export_clips([padded], g29, "mjlab", FPS, tmp_path)
+    manifest = export_clips([padded], g29, {"mjlab": tmp_path}, FPS)[0]["mjlab"]
     back = read_back("mjlab", tmp_path / manifest["clips"][0]["file"], g29)
     wrists = [i for i, n in enumerate(g29.joint_names) if "wrist" in n]
     assert len(wrists) == 6 and np.all(back["qpos"][:, 7 + np.array(wrists)] == 0.0)
@@ -203,7 +221,7 @@ def test_a_clip_that_cannot_be_written_is_listed_and_the_rest_are_written(setup,
     good, bad = clips["g1_29dof"][0], clips["g1"][1]  # the 23-DoF motion given to the 29-DoF model
     nan = MotionClip("nan", good.fps, good.root_pos.copy(), good.root_quat, good.joints, good.contacts, {})
     nan.root_pos[3, 2] = np.nan
-    manifest = export_clips([bad, good, nan], model, "mjlab", FPS, tmp_path)
+    manifest = export_clips([bad, good, nan], model, {"mjlab": tmp_path}, FPS)[0]["mjlab"]
     assert [e["clip_id"] for e in manifest["clips"]] == [good.clip_id]
     assert [f["clip_id"] for f in manifest["failed"]] == [bad.clip_id, "nan"]
     assert "23 joints for a model of 29" in manifest["failed"][0]["error"] and "non-finite" in manifest["failed"][1]["error"]
@@ -218,6 +236,6 @@ def test_the_manifest_counts_the_frames_written(setup, tmp_path):
     long = clips["g1_29dof"][0]
     short = MotionClip("short", long.fps, long.root_pos[:32], long.root_quat[:32], long.joints[:32],
                        long.contacts[:32], {})
-    manifest = export_clips([short], model, "mjlab", FPS, tmp_path)
+    manifest = export_clips([short], model, {"mjlab": tmp_path}, FPS)[0]["mjlab"]
     back = read_back("mjlab", tmp_path / manifest["clips"][0]["file"], model)
     assert len(back["qpos"]) == manifest["clips"][0]["frames"] == 52

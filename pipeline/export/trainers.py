@@ -44,9 +44,10 @@ from __future__ import annotations
 import io
 import json
 import pickle
+import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -87,13 +88,22 @@ class ExportModel:
         self.bodies = all_bodies(self.model)
         self.body_names = tuple(self.model.body(b).name for b in self.bodies)
         self.region_body = [self.body_names.index(foot_links[r]) for r in FOOT_REGIONS]
+        self._clip: MotionClip | None = None
+        self._states: dict[float, dict[str, np.ndarray]] = {}
 
     def states(self, clip: MotionClip, fps: float) -> dict[str, np.ndarray]:
+        """``clip``'s reference states at ``fps`` (:func:`~pipeline.simulation.kinematics.reference_states`).
+        The last clip's are kept per rate, so the formats written for one clip share them; the
+        arrays are shared too, and the writers only read them."""
         if clip.joints.shape[1] != len(self.joint_names):
             raise ValueError(f"clip {clip.clip_id}: {clip.joints.shape[1]} joints for a model of "
                              f"{len(self.joint_names)} ({self.mjcf})")
-        return reference_states(self.model, self.data, clip.root_pos, clip.root_quat, clip.joints,
-                                clip.fps, fps, self.bodies)
+        if clip is not self._clip:
+            self._clip, self._states = clip, {}
+        if fps not in self._states:
+            self._states[fps] = reference_states(self.model, self.data, clip.root_pos, clip.root_quat,
+                                                 clip.joints, clip.fps, fps, self.bodies)
+        return self._states[fps]
 
 
 def _resampled_contacts(contacts: np.ndarray, fps_in: float, frames: int, fps_out: float) -> np.ndarray:
@@ -230,24 +240,54 @@ def file_name(clip: MotionClip, fmt: str) -> str:
     return clip.clip_id.replace("/", "__") + FORMATS[fmt].suffix
 
 
-def export_clips(clips: list[MotionClip], model: ExportModel, fmt: str, fps: float, out_dir: Path) -> dict:
-    """Every clip written in ``fmt`` under ``out_dir`` with its manifest (and ProtoMotions'
-    clip list); returns the manifest. A clip that cannot be written (a joint count that is not
-    the model's, non-finite values) is listed under ``failed`` with the reason; the others are
-    written."""
-    spec = FORMATS[fmt]
-    entries, failed = [], []
+def export_clips(clips: list[MotionClip], model: ExportModel, formats: Mapping[str, Path],
+                 fps: float) -> tuple[dict[str, dict], dict[str, float]]:
+    """Every clip written in each format of ``formats`` (format: its folder), with each folder's
+    manifest (and ProtoMotions' clip list). The clips are taken one at a time and written in
+    every format, so each clip's reference states are computed once per rate. A clip that
+    cannot be written (a joint count that is not the model's, non-finite values) is listed
+    under ``failed`` with the reason; the others are written. Returns the manifests by format
+    and the seconds spent: writing each format, and computing the reference states at ``fps``
+    (``reference_states``, shared by the formats that are not at the dataset rate)."""
+    specs = {fmt: FORMATS[fmt] for fmt in formats}
+    entries: dict[str, list[dict]] = {fmt: [] for fmt in formats}
+    failed: dict[str, list[dict]] = {fmt: [] for fmt in formats}
+    seconds = dict.fromkeys([*formats, "reference_states"], 0.0)
     for clip in clips:
         try:
             if not all(np.isfinite(a).all() for a in (clip.root_pos, clip.root_quat, clip.joints)):
                 raise ValueError(f"clip {clip.clip_id}: non-finite root pose or joint angles")
-            path = spec.writer(clip, model, fps, out_dir / file_name(clip, fmt))
+            if not all(spec.keeps_rate for spec in specs.values()):
+                start = time.perf_counter()
+                model.states(clip, fps)
+                seconds["reference_states"] += time.perf_counter() - start
         except ValueError as error:
-            failed.append({"clip_id": clip.clip_id, "error": str(error)})
+            for fmt in formats:
+                failed[fmt].append({"clip_id": clip.clip_id, "error": str(error)})
             continue
-        rate = clip.fps if spec.keeps_rate else fps
-        entries.append({"file": path.name, "clip_id": clip.clip_id, "fps": rate,
-                        "frames": len(output_times(len(clip.joints), clip.fps, rate)), **clip.meta})
+        for fmt, spec in specs.items():
+            start = time.perf_counter()
+            try:
+                path = spec.writer(clip, model, fps, Path(formats[fmt]) / file_name(clip, fmt))
+            except ValueError as error:
+                failed[fmt].append({"clip_id": clip.clip_id, "error": str(error)})
+                continue
+            finally:
+                seconds[fmt] += time.perf_counter() - start
+            rate = clip.fps if spec.keeps_rate else fps
+            entries[fmt].append({"file": path.name, "clip_id": clip.clip_id, "fps": rate,
+                                 "frames": len(output_times(len(clip.joints), clip.fps, rate)), **clip.meta})
+    manifests = {fmt: write_manifest(model, fmt, fps, Path(formats[fmt]), entries[fmt], failed[fmt])
+                 for fmt in formats}
+    return manifests, seconds
+
+
+def write_manifest(model: ExportModel, fmt: str, fps: float, out_dir: Path, entries: list[dict],
+                   failed: list[dict]) -> dict:
+    """``manifest.json`` of a folder of clips in ``fmt`` (and ProtoMotions' ``motions.yaml``):
+    the robot model, joint and body order, rate, quaternion order, the clips written and those
+    that failed; returns the manifest."""
+    spec = FORMATS[fmt]
     if fmt == "protomotions":
         lines = ["motions:"] + [f"  - file: {json.dumps(e['file'])}\n    weight: 1.0" for e in entries]
         atomic_write_bytes(out_dir / "motions.yaml", ("\n".join(lines) + "\n").encode())
