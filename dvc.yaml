@@ -157,6 +157,7 @@ stages:
         - stages/export.py
         - pipeline/export/trainers.py
         - pipeline/robots/layouts.py
+        - pipeline/robots/config.py
         - pipeline/simulation/kinematics.py
         - pipeline/io
       params:
@@ -189,6 +190,7 @@ stages:
         - stages/motion_library.py
         - pipeline/learning/motion_library.py
         - pipeline/learning/split.py
+        - pipeline/robots/config.py
         - pipeline/io
         - pipeline/rotations.py
         - pipeline/signal.py

@@ -77,10 +77,10 @@ catalog:
       format: mjcf
       license: Apache-2.0 (PHUMA repository); meshes by Unitree
     settings:
-      description: The resolved settings of every robot (robot=<name>.json) and the
-        configured sources (sources.json) that the stages run with; the stages depend
-        on these files rather than declaring the settings as DVC parameters (stages/settings.py
-        says why).
+      description: A fingerprint of the resolved settings of every robot (robot=<name>.json)
+        and of the configured sources (sources.json); the stages read their settings
+        from the composed configuration and depend on these files rather than declaring
+        the settings as DVC parameters (stages/settings.py says why).
       path: data/synthetic/settings
       format: json
       license: Apache-2.0 (this project)

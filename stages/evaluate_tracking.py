@@ -1,8 +1,8 @@
 """Stage ``evaluate_tracking@<robot>``: the paper's tracking evaluation of every policy in
 ``train.evaluation.policies`` (``pd_replay``: the zero-learning baseline; ``teacher``: full-state
 tracking; ``student``: pelvis-only path following) on every test set: ``held_out`` (the clips
-held out of training) and each of the library's test sources (the configured sources whose
-role is ``test``, recorded in the library when it was built).
+held out of training) and each of the library's test sources (the dataset profile's
+``test_sources``, recorded in the library when it was built).
 
 Writes ``tracking/robot=<robot>/part-00000.parquet`` (one row per policy, test set and clip: error
 curve summary, failure step and success per threshold) and ``tracking_stats/robot=<robot>/summary.json``

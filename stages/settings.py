@@ -2,15 +2,18 @@
 small JSON file each: ``settings/robot=<name>.json`` (``robots.<name>``) and
 ``settings/sources.json`` (``sources``), under the profile's data tree.
 
-The stages that read those settings depend on these files instead of declaring the settings as
-DVC parameters: DVC copies every declared parameter into ``dvc.lock`` for each stage that
+The files are a fingerprint: the stages still read their settings from the composed
+configuration (``params.yaml``), and depend on these files instead of declaring the settings as
+DVC parameters. DVC copies every declared parameter into ``dvc.lock`` for each stage that
 declares it and rewrites the whole lock after every stage, so a robot's settings declared by
 each of its stages made the lock grow with robots times stages and every stage's bookkeeping
-slower. The files hold exactly what the stages read (the same composition, resolved), so a
-changed setting reruns this stage first and then the stages of what changed: one robot's file
-for that robot's stages, ``sources.json`` for those that read the configured sources. A robot
-or source taken out of the configuration leaves the folder (DVC clears a stage's outputs before
-it runs), which reruns the stages that depend on the whole folder.
+slower. The files hold exactly what the stages read (the same composition, resolved, keys
+sorted), so a changed setting reruns this stage first and then the stages of what changed: one
+robot's file for that robot's stages, ``sources.json`` for those that read the configured
+sources, and either for the stages over every robot, which depend on the whole folder. A robot
+taken out of the configuration loses its file (DVC clears a stage's outputs before it runs; a
+direct run removes the robot files itself). ``dvc repro -s <stage>`` runs that stage alone,
+without this one: after a settings change, run without ``-s`` (or with ``settings`` first).
 """
 
 from __future__ import annotations

@@ -148,9 +148,9 @@ def test_a_robot_setting_reruns_that_robots_stages_alone(demo, tmp_path_factory)
     env = demo[1]
     settings = repo / "data" / "synthetic" / "settings"
     g1 = (settings / "robot=g1.json").read_bytes()
-    targets = "retarget@g1 retarget@h1_2 retarget@g1_29dof retarget_summary"
+    targets = "export@g1 export@h1_2 export@g1_29dof retarget_summary"
     out = run(f'make repro S="robots.h1_2.limit_factor=0.95" T="{targets}"', repo, env)
-    assert ran_stages(out) == {"settings", "shape@h1_2", "retarget@h1_2", "retarget_summary"}, out
+    assert ran_stages(out) == {"settings", "shape@h1_2", "retarget@h1_2", "export@h1_2", "retarget_summary"}, out
     assert json.loads((settings / "robot=h1_2.json").read_text())["limit_factor"] == 0.95
     assert (settings / "robot=g1.json").read_bytes() == g1
     out = run('make repro S="robots.h1_2.limit_factor=0.95 ~robot@robots.g1_29dof" T="retarget_summary"', repo, env)

@@ -178,22 +178,30 @@ def _rotations(qpos):
     return quat_to_matrix(qpos[:, 3:7])
 
 
-def test_formats_written_together_equal_each_written_alone(setup, tmp_path):
-    """Written in one pass (each clip's reference states computed once and shared by the
-    formats), every format's files are those it writes alone: no writer changes what the next
-    one reads."""
+def test_formats_written_together_equal_each_written_alone(setup, tmp_path, monkeypatch):
+    """Written in one pass, in the stage's order of formats, each clip's reference states are
+    computed once at the export rate and shared by the formats, and every format's files are
+    those it writes alone: no writer changes what the next one reads."""
+    import pipeline.export.trainers as trainers
+
     cfg, clips = setup
     model = export_model(cfg, "g1_29dof")
-    together = {fmt: tmp_path / "together" / fmt for fmt in sorted(FORMATS)}
-    manifests, seconds = export_clips(clips["g1_29dof"], model, together, FPS)
-    assert set(seconds) == {*FORMATS, "reference_states"} and seconds["reference_states"] > 0
-    for fmt in sorted(FORMATS, reverse=True):  # another order, a fresh model
+    order = list(cfg.export.formats)
+    assert sorted(order) == sorted(FORMATS)
+    rates, original = [], trainers.reference_states
+    counted = lambda *args: rates.append(args[6]) or original(*args)  # noqa: E731
+    with monkeypatch.context() as patch:
+        patch.setattr(trainers, "reference_states", counted, raising=True)
+        manifests, _ = export_clips(clips["g1_29dof"], model, {fmt: tmp_path / "together" / fmt for fmt in order}, FPS)
+    assert rates == [FPS] * len(clips["g1_29dof"])  # once per clip, at the export rate only
+    for fmt in order:
         alone = tmp_path / "alone" / fmt
         assert export_clips(clips["g1_29dof"], export_model(cfg, "g1_29dof"), {fmt: alone}, FPS)[0][fmt] == manifests[fmt]
-        files = sorted(p.name for p in together[fmt].iterdir())
+        together = tmp_path / "together" / fmt
+        files = sorted(p.name for p in together.iterdir())
         assert files == sorted(p.name for p in alone.iterdir()) and len(files) > len(clips["g1_29dof"])
         for name in files:
-            assert (together[fmt] / name).read_bytes() == (alone / name).read_bytes(), (fmt, name)
+            assert (together / name).read_bytes() == (alone / name).read_bytes(), (fmt, name)
 
 
 def test_the_23_dof_g1_exports_in_the_29_dof_layout(setup, tmp_path):

@@ -54,7 +54,7 @@ import numpy as np
 from pipeline.io.parquet import atomic_write_bytes, write_json
 from pipeline.rotations import quat_to_matrix, wxyz_to_xyzw
 from pipeline.signal import output_times
-from pipeline.simulation.kinematics import all_bodies, reference_states
+from pipeline.simulation.kinematics import all_bodies, reference_states, resampled_qpos
 from pipeline.skeleton import FOOT_REGIONS
 
 
@@ -91,18 +91,26 @@ class ExportModel:
         self._clip: MotionClip | None = None
         self._states: dict[float, dict[str, np.ndarray]] = {}
 
-    def states(self, clip: MotionClip, fps: float) -> dict[str, np.ndarray]:
-        """``clip``'s reference states at ``fps`` (:func:`~pipeline.simulation.kinematics.reference_states`).
-        The last clip's are kept per rate, so the formats written for one clip share them; the
-        arrays are shared too, and the writers only read them."""
+    def check(self, clip: MotionClip) -> None:
+        """Raise ``ValueError`` naming the clip when its joints are not this model's count."""
         if clip.joints.shape[1] != len(self.joint_names):
             raise ValueError(f"clip {clip.clip_id}: {clip.joints.shape[1]} joints for a model of "
                              f"{len(self.joint_names)} ({self.mjcf})")
+
+    def states(self, clip: MotionClip, fps: float) -> dict[str, np.ndarray]:
+        """``clip``'s reference states at ``fps`` (:func:`~pipeline.simulation.kinematics.reference_states`).
+        The last clip's are kept per rate (the clip object is the key: a clip whose arrays are
+        changed in place is not seen as new), so the formats written for one clip share them;
+        the shared arrays are read-only."""
+        self.check(clip)
         if clip is not self._clip:
             self._clip, self._states = clip, {}
         if fps not in self._states:
-            self._states[fps] = reference_states(self.model, self.data, clip.root_pos, clip.root_quat,
-                                                 clip.joints, clip.fps, fps, self.bodies)
+            states = reference_states(self.model, self.data, clip.root_pos, clip.root_quat, clip.joints,
+                                      clip.fps, fps, self.bodies)
+            for array in states.values():
+                array.setflags(write=False)
+            self._states[fps] = states
         return self._states[fps]
 
 
@@ -209,7 +217,8 @@ def write_gmr(clip: MotionClip, model: ExportModel, fps: float, path: Path) -> P
 
 def write_phuma(clip: MotionClip, model: ExportModel, fps: float, path: Path) -> Path:
     """PHUMA's layout at the dataset rate (``fps`` is not used: the release keeps the rate)."""
-    qpos = model.states(clip, clip.fps)["qpos"]
+    model.check(clip)
+    qpos = resampled_qpos(clip.root_pos, clip.root_quat, clip.joints, clip.fps, clip.fps)
     record = {"root_trans": qpos[:, :3].astype(np.float32), "root_ori": wxyz_to_xyzw(qpos[:, 3:7]).astype(np.float32),
               "dof_pos": qpos[:, 7:].astype(np.float32), "fps": float(clip.fps)}
     buffer = io.BytesIO()
@@ -247,9 +256,10 @@ def export_clips(clips: list[MotionClip], model: ExportModel, formats: Mapping[s
     every format, so each clip's reference states are computed once per rate. A clip that
     cannot be written (a joint count that is not the model's, non-finite values) is listed
     under ``failed`` with the reason; the others are written. Returns the manifests by format
-    and the seconds spent: writing each format, and computing the reference states at ``fps``
-    (``reference_states``, shared by the formats that are not at the dataset rate)."""
+    and the seconds spent: each format's writer alone, and the reference states at ``fps``
+    apart (``reference_states``, shared by every format but those kept at the dataset rate)."""
     specs = {fmt: FORMATS[fmt] for fmt in formats}
+    needs_states = not all(spec.keeps_rate for spec in specs.values())
     entries: dict[str, list[dict]] = {fmt: [] for fmt in formats}
     failed: dict[str, list[dict]] = {fmt: [] for fmt in formats}
     seconds = dict.fromkeys([*formats, "reference_states"], 0.0)
@@ -257,7 +267,7 @@ def export_clips(clips: list[MotionClip], model: ExportModel, formats: Mapping[s
         try:
             if not all(np.isfinite(a).all() for a in (clip.root_pos, clip.root_quat, clip.joints)):
                 raise ValueError(f"clip {clip.clip_id}: non-finite root pose or joint angles")
-            if not all(spec.keeps_rate for spec in specs.values()):
+            if needs_states:
                 start = time.perf_counter()
                 model.states(clip, fps)
                 seconds["reference_states"] += time.perf_counter() - start
@@ -268,7 +278,7 @@ def export_clips(clips: list[MotionClip], model: ExportModel, formats: Mapping[s
         for fmt, spec in specs.items():
             start = time.perf_counter()
             try:
-                path = spec.writer(clip, model, fps, Path(formats[fmt]) / file_name(clip, fmt))
+                path = spec.writer(clip, model, fps, formats[fmt] / file_name(clip, fmt))
             except ValueError as error:
                 failed[fmt].append({"clip_id": clip.clip_id, "error": str(error)})
                 continue
@@ -277,7 +287,7 @@ def export_clips(clips: list[MotionClip], model: ExportModel, formats: Mapping[s
             rate = clip.fps if spec.keeps_rate else fps
             entries[fmt].append({"file": path.name, "clip_id": clip.clip_id, "fps": rate,
                                  "frames": len(output_times(len(clip.joints), clip.fps, rate)), **clip.meta})
-    manifests = {fmt: write_manifest(model, fmt, fps, Path(formats[fmt]), entries[fmt], failed[fmt])
+    manifests = {fmt: write_manifest(model, fmt, fps, formats[fmt], entries[fmt], failed[fmt])
                  for fmt in formats}
     return manifests, seconds
 

@@ -10,7 +10,7 @@ in the root frame). Clips are concatenated frame-wise; ``starts[c]``/``lengths[c
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -71,6 +71,10 @@ class MotionLibrary:
     @staticmethod
     def load(path: str | Path) -> MotionLibrary:
         with np.load(path, allow_pickle=False) as data:
+            missing = {f.name for f in fields(MotionLibrary)} - set(data.files)
+            if missing:
+                raise ValueError(f"{path}: a motion library without {sorted(missing)} (written by an older "
+                                 "version): rebuild it (dvc repro motion_library@<robot>)")
             tuples = ("body_names", "test_sources")
             return MotionLibrary(fps=float(data["fps"]), **{k: tuple(data[k].tolist()) for k in tuples},
                                  **{k: data[k] for k in data.files if k not in ("fps", *tuples)})

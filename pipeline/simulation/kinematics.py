@@ -51,6 +51,15 @@ def angular_velocity(quat: np.ndarray, fps: float, local: bool) -> np.ndarray:
     return quat_to_rotvec(delta) * (fps / span).reshape((-1,) + (1,) * (q.ndim - 1))
 
 
+def resampled_qpos(root_pos: np.ndarray, root_quat: np.ndarray, joints: np.ndarray, fps_in: float,
+                   fps_out: float) -> np.ndarray:
+    """MuJoCo ``qpos`` (T, 7 + n) of one clip at ``fps_out``: root position (Z-up, m) and joint
+    angles (rad) resampled linearly from ``fps_in``, the root quaternion (wxyz) by nlerp."""
+    return np.concatenate([resample_positions(root_pos, fps_in, fps_out),
+                           resample_quaternions(root_quat, fps_in, fps_out),
+                           resample_positions(joints, fps_in, fps_out)], axis=1)
+
+
 def reference_states(model, data, root_pos: np.ndarray, root_quat: np.ndarray, joints: np.ndarray,
                    fps_in: float, fps_out: float, bodies: list[int]) -> dict[str, np.ndarray]:
     """The states of one clip at ``fps_out``: root pose and joint angles (T, ...) resampled from
@@ -59,10 +68,8 @@ def reference_states(model, data, root_pos: np.ndarray, root_quat: np.ndarray, j
     linear velocity in the world frame, root angular velocity in the root frame), ``body_pos``,
     ``body_quat`` (wxyz), ``body_lin_vel`` and ``body_ang_vel`` (world frame). Root quaternions
     are wxyz; positions Z-up metres."""
-    pos = resample_positions(root_pos, fps_in, fps_out)
-    quat = resample_quaternions(root_quat, fps_in, fps_out)
-    q = resample_positions(joints, fps_in, fps_out)
-    qpos = np.concatenate([pos, quat, q], axis=1)
+    qpos = resampled_qpos(root_pos, root_quat, joints, fps_in, fps_out)
+    pos, quat, q = qpos[:, :3], qpos[:, 3:7], qpos[:, 7:]
     body_pos, body_quat = body_poses(model, data, qpos, bodies)
 
     def rate(x: np.ndarray) -> np.ndarray:  # central differences, one-sided at the ends
