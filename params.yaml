@@ -1140,3 +1140,4 @@ report:
   preview_size:
   - 320
   - 240
+  preview_mesh_detail: 0.1

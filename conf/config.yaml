@@ -38,6 +38,7 @@ report:
   preview_seconds: 4.0      # of each chunk (null: all of it)
   preview_fps: 5.0
   preview_size: [320, 240]  # width, height (px)
+  preview_mesh_detail: 0.1  # share of each robot mesh's triangles drawn (1.0: the meshes as they are)
 
 hydra:
   run:

@@ -83,7 +83,7 @@ def main(cfg: DictConfig) -> None:
         motion = read_partitioned(dataset_path(cfg, "retargeted") / f"robot={robot}", schema.ROBOT_MOTION,
                                   columns=["source", "chunk_id", "fps", "root_pos", "root_quat", "joint_pos"],
                                   where=ds.field("chunk_id").isin(sorted(chosen.chunk_id))).to_pylist()
-        with PreviewRenderer(mjcf, tuple(settings.preview_size)) as renderer:
+        with PreviewRenderer(mjcf, tuple(settings.preview_size), settings.preview_mesh_detail) as renderer:
             for row in sorted(motion, key=lambda r: (str(r["source"]), r["chunk_id"])):
                 key = (str(row["source"]), row["chunk_id"])
                 if key not in keys:

@@ -1,6 +1,8 @@
 """The report: its tables from hand-made metrics, and the headless-Chromium check that catches
 a broken page (the pipeline's own report is checked in tests/test_dvc_pipeline.py)."""
 
+from pathlib import Path
+
 import pandas as pd
 import pytest
 
@@ -121,6 +123,23 @@ def test_failing_frames_and_foot_values_of_one_chunk():
     assert np.isnan(values.loc["b", "contact_height_cm"])  # never in contact
 
 
+def _rendered_in_own_process(render, out: Path) -> dict[str, np.ndarray]:
+    """What ``render(out)`` (a function of this module) saved, run in a new Python process where
+    MuJoCo is first imported with the GL backend the previews use (``MUJOCO_GL``, default egl):
+    MuJoCo picks its backend once, at import, and a pytest worker may have imported it already."""
+    import os
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    code = f"from tests.test_report import {render.__name__}; {render.__name__}({str(out)!r})"
+    run = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    return dict(np.load(out))
+
+
 def render_reused_and_fresh(out: str) -> None:
     """Frames of two motions of the 29-DoF G1 (its light follows the pelvis) with the human
     skeleton beside it: both drawn by one renderer, and the second again by a new one, saved to
@@ -151,22 +170,92 @@ def render_reused_and_fresh(out: str) -> None:
     np.savez(out, first=np.stack(first), after=np.stack(after), alone=np.stack(alone))
 
 
+def test_a_binary_stl_reads_as_merged_vertices_and_other_files_do_not(tmp_path):
+    """:func:`~pipeline.export.preview.binary_stl` on the G1's meshes: every triangle's corners,
+    with equal corners one vertex; an ASCII STL and a truncated binary one read as ``None``."""
+    from pipeline.export.preview import binary_stl
+    from tests.conftest import SHARED
+
+    record = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
+    for path in sorted((SHARED / "robots" / "g1" / "meshes").glob("*.STL"))[:8]:
+        data = path.read_bytes()
+        corners = np.frombuffer(data, record, int(np.frombuffer(data, np.uint32, 1, 80)[0]), 84)["corners"]
+        vertices, faces = binary_stl(path)
+        assert np.array_equal(vertices[faces], corners), path
+        assert len(np.unique(vertices, axis=0)) == len(vertices) < faces.size, path  # shared corners merged
+    ascii_stl = tmp_path / "tri.stl"
+    ascii_stl.write_text("solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+                         "endloop\nendfacet\nendsolid t\n")
+    truncated = tmp_path / "cut.stl"
+    truncated.write_bytes(data[:-10])
+    assert binary_stl(ascii_stl) is None and binary_stl(truncated) is None
+
+
+def render_full_and_decimated(out: str) -> None:
+    """Each robot in a few bent poses, seen by the previews' camera, drawn with every mesh
+    triangle and with a tenth of them (the previews' default): the RGB frames, the masks of the
+    pixels the robot covers (MuJoCo's segmentation rendering: a robot geom, not the floor) and
+    the triangle counts, saved to ``out`` (npz). Run in a process of its own, as
+    :func:`render_reused_and_fresh`."""
+    import mujoco
+
+    from pipeline.export.preview import PreviewRenderer, decimate_meshes, gl_status
+    from tests.conftest import SHARED
+
+    ok, detail = gl_status()
+    if not ok:
+        raise SystemExit(detail)
+    rng = np.random.default_rng(5)
+    saved = {}
+    for robot, mjcf in (("g1", SHARED / "robots" / "g1" / "custom.xml"), ("h1_2", SHARED / "robots" / "h1_2" / "custom.xml")):
+        model = mujoco.MjModel.from_xml_path(str(mjcf))
+        qpos = np.tile(model.qpos0, (4, 1))
+        qpos[:, 2] = 1.0
+        qpos[:, 7:] = rng.uniform(-0.5, 0.5, size=(4, model.nq - 7))
+        for detail in (1.0, 0.1):
+            with PreviewRenderer(mjcf, (160, 120), detail) as preview:
+                saved[f"{robot}_{detail}"] = np.stack(preview.frames(qpos, 30.0, 30.0))
+                scene_model, data = preview.model, preview.data
+                floor = [g for g in range(scene_model.ngeom) if scene_model.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE]
+                camera = mujoco.MjvCamera()  # the robot from the side, filling the frame's height
+                camera.type, camera.distance, camera.azimuth, camera.elevation = mujoco.mjtCamera.mjCAMERA_FREE, 2.2, 90.0, -10.0
+                with mujoco.Renderer(scene_model, 240, 320) as segmenter:
+                    segmenter.enable_segmentation_rendering()
+                    masks = []
+                    for q in qpos:
+                        data.qpos[:] = q
+                        mujoco.mj_forward(scene_model, data)
+                        camera.lookat[:] = [q[0], q[1], 0.6]
+                        segmenter.update_scene(data, camera=camera)
+                        ids, types = np.moveaxis(segmenter.render(), -1, 0)
+                        masks.append((types == mujoco.mjtObj.mjOBJ_GEOM) & ~np.isin(ids, floor))
+                saved[f"{robot}_{detail}_mask"] = np.stack(masks)
+        saved[f"{robot}_faces"] = np.array(decimate_meshes(mujoco.MjSpec.from_file(str(mjcf)), 0.1))
+    np.savez(out, **saved)
+
+
+def test_decimated_meshes_draw_the_robot_where_the_full_meshes_do(tmp_path):
+    """The previews draw each robot mesh with a tenth of its triangles (software GL's time per
+    frame follows the triangle count): the decimated meshes keep their poses, so the pixels the
+    robot covers are the full meshes' but for a few along its edges, and the frames differ in
+    few pixels, on the G1 and the H1-2 in bent poses."""
+    frames = _rendered_in_own_process(render_full_and_decimated, tmp_path / "frames.npz")
+    for robot in ("g1", "h1_2"):
+        before, after = frames[f"{robot}_faces"]
+        assert before > 100_000 and after < 0.15 * before, (robot, before, after)
+        full, decimated = frames[f"{robot}_1.0"], frames[f"{robot}_0.1"]
+        assert full.shape == decimated.shape == (4, 120, 160, 3)
+        for a, b in zip(frames[f"{robot}_1.0_mask"], frames[f"{robot}_0.1_mask"]):
+            assert a.mean() > 0.02  # the robot is in view
+            assert (a & b).sum() / (a | b).sum() > 0.95, robot  # 0.97-0.98 measured; 0.6-0.7 with a mesh out of its frame
+        assert (np.abs(full.astype(int) - decimated).max(-1) > 40).mean() < 0.01, robot
+
+
 def test_a_reused_preview_renderer_draws_each_motion_as_a_fresh_one_does(tmp_path):
     """The previews stage renders all of a robot's motions with one renderer: a motion drawn
     after another (the robot and the human skeleton beside it) comes out as it does from a new
     renderer, up to the rounding of a few pixels by the reused software-GL context."""
-    import os
-    import subprocess
-    import sys
-
-    from tests.conftest import ROOT
-
-    out = tmp_path / "frames.npz"
-    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
-    code = f"from tests.test_report import render_reused_and_fresh; render_reused_and_fresh({str(out)!r})"
-    run = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True)
-    assert run.returncode == 0, run.stdout + run.stderr
-    frames = np.load(out)
+    frames = _rendered_in_own_process(render_reused_and_fresh, tmp_path / "frames.npz")
     first, after, alone = frames["first"], frames["after"], frames["alone"]
     assert after.shape == alone.shape == (6, 120, 160, 3) and after.dtype == np.uint8
     assert (first[0] != after[0]).any(-1).mean() > 0.02  # the two motions look different

@@ -38,10 +38,70 @@ def gl_status() -> tuple[bool, str]:
 HIDDEN_GROUP = 5
 
 
-def _scene_model(mjcf: str | Path):
+#: Meshes with fewer triangles are drawn as they are.
+MIN_DECIMATED_FACES = 200
+
+
+def binary_stl(path: str | Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """The vertices (V, 3, float64, the file's units) and triangles (F, 3, int32) of a binary
+    STL file, shared vertices merged; ``None`` when the file is not a binary STL (an ASCII one,
+    or a size that does not match its triangle count)."""
+    data = Path(path).read_bytes()
+    if len(data) < 84:
+        return None
+    count = int(np.frombuffer(data, np.uint32, 1, 80)[0])
+    if len(data) != 84 + 50 * count:
+        return None
+    record = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
+    corners = np.ascontiguousarray(np.frombuffer(data, record, count, 84)["corners"].reshape(-1, 3))
+    # merge equal corners by their bits: a sort on two integer keys (np.unique on rows is ten times slower)
+    bits = corners.view(np.uint32)
+    high = (bits[:, 0].astype(np.uint64) << np.uint64(32)) | bits[:, 1]
+    order = np.lexsort((bits[:, 2], high))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = (high[order][1:] != high[order][:-1]) | (bits[order, 2][1:] != bits[order, 2][:-1])
+    index = np.empty(len(order), dtype=np.int32)
+    index[order] = np.cumsum(first) - 1
+    return corners[order[first]].astype(np.float64), index.reshape(-1, 3)
+
+
+def decimate_meshes(spec, keep: float) -> tuple[int, int]:
+    """Replace every binary-STL mesh of the MuJoCo ``spec`` (a ``mujoco.MjSpec``, changed in
+    place, not yet compiled) that has at least :data:`MIN_DECIMATED_FACES` triangles by a copy
+    with about ``keep`` (0-1] of them (quadric decimation, ``fast_simplification``), in the
+    file's own frame with the mesh's scale applied, so each geom keeps its pose; for drawing
+    only (the copy's inertia is computed as a shell, which a decimated mesh that is no longer
+    closed still has). Other meshes (other formats, a legacy ``refpos`` / ``refquat``) are
+    kept as they are. Returns the triangles of the replaced meshes before and after."""
+    import fast_simplification
+    import mujoco
+
+    folder = Path(spec.modelfiledir) / (spec.meshdir or "")
+    before = after = 0
+    for mesh in spec.meshes:
+        legacy = np.any(mesh.refpos != 0.0) or np.any(mesh.refquat != [1.0, 0.0, 0.0, 0.0])
+        read = binary_stl(folder / mesh.file) if mesh.file.lower().endswith(".stl") and not legacy else None
+        if read is None or len(read[1]) < MIN_DECIMATED_FACES:
+            continue
+        vertices, faces = read
+        points, triangles = fast_simplification.simplify((vertices * mesh.scale).astype(np.float32), faces,
+                                                         target_reduction=1.0 - keep)
+        mesh.file, mesh.scale = "", [1.0, 1.0, 1.0]
+        mesh.uservert = np.asarray(points, np.float64).reshape(-1)
+        mesh.userface = np.asarray(triangles, np.int32).reshape(-1)
+        mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+        before, after = before + len(faces), after + len(triangles)
+    return before, after
+
+
+def _scene_model(mjcf: str | Path, mesh_detail: float = 1.0):
+    """The robot in ``mjcf`` on a floor, lit from above, its visual geoms drawn and its meshes
+    decimated to ``mesh_detail`` of their triangles (:func:`decimate_meshes`; 1: as they are)."""
     import mujoco
 
     spec = mujoco.MjSpec.from_file(str(mjcf))
+    if mesh_detail < 1.0:
+        decimate_meshes(spec, mesh_detail)
     if not any(g.type == mujoco.mjtGeom.mjGEOM_PLANE for g in spec.worldbody.geoms):
         spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05],
                                 rgba=[0.75, 0.78, 0.8, 1.0])
@@ -83,12 +143,13 @@ class PreviewRenderer:
     """Offscreen renderer of one robot's motions: the scene (the robot in ``mjcf`` on a floor,
     lit from above, visual geoms only) and its GL context are built once and reused for every
     motion (:meth:`frames`); close it (or use it as a context manager) to free the context.
-    ``size``: (width, height) in pixels."""
+    ``size``: (width, height) in pixels; ``mesh_detail``: the share of each mesh's triangles
+    drawn (:func:`decimate_meshes`; software GL's time per frame grows with the triangles)."""
 
-    def __init__(self, mjcf: str | Path, size: tuple[int, int] = (240, 180)) -> None:
+    def __init__(self, mjcf: str | Path, size: tuple[int, int] = (240, 180), mesh_detail: float = 1.0) -> None:
         import mujoco
 
-        self.model = _scene_model(mjcf)
+        self.model = _scene_model(mjcf, mesh_detail)
         self.data = mujoco.MjData(self.model)
         width, height = size
         self.renderer = mujoco.Renderer(self.model, height, width, max_geom=self.model.ngeom + 64)
