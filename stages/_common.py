@@ -5,12 +5,15 @@ from __future__ import annotations
 import logging
 import shutil
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline.config import build
 from pipeline.parallel import ParallelConfig
+
+if TYPE_CHECKING:
+    from pipeline.robots.config import RobotConfig
 
 log = logging.getLogger("stages")
 
@@ -38,7 +41,8 @@ def require_robot(cfg: DictConfig) -> str:
     return str(cfg.robot_name)
 
 
-def robot_config(cfg: DictConfig, name: str):
+def robot_config(cfg: DictConfig, name: str) -> RobotConfig:
+    """The configured robot ``name`` (``robots.<name>``, resolved)."""
     from pipeline.robots.config import RobotConfig
 
     return build(RobotConfig, plain(cfg.robots[name]))

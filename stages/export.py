@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from omegaconf import OmegaConf
+from omegaconf import DictConfig, OmegaConf
 
 from pipeline.config import build, compose
 from pipeline.export.trainers import FORMATS, ExportModel, MotionClip, export_clips
@@ -36,7 +36,7 @@ from pipeline.robots.config import RobotConfig
 from pipeline.robots.layouts import convert_layout
 
 
-def clips_of(cfg, robot: str, where: str | None) -> tuple[list[MotionClip], list[str]]:
+def clips_of(cfg: DictConfig, robot: str, where: str | None) -> tuple[list[MotionClip], list[str]]:
     """The robot's retargeted chunks of the configured sources (those matching ``where``) and
     their joint order."""
     root = Path(str(cfg.catalog.datasets.retargeted.path)) / f"robot={robot}"
@@ -58,7 +58,9 @@ def clips_of(cfg, robot: str, where: str | None) -> tuple[list[MotionClip], list
     return clips, list(names.pop())
 
 
-def export_model(cfg, robot: str) -> ExportModel:
+def export_model(cfg: DictConfig, robot: str) -> ExportModel:
+    """The MuJoCo model of the configured robot ``robot`` with the foot body of each contact
+    region (the link of the region's sole point)."""
     config = build(RobotConfig, OmegaConf.to_container(cfg.robots[robot], resolve=True))
     links = {region: config.points[point].link for region, point in config.feet.items()}
     return ExportModel(robot, config.mjcf, links)

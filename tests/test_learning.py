@@ -209,6 +209,10 @@ def test_library_round_trips_and_selects(tmp_path, library):
     assert loaded.body_names == library.body_names and np.array_equal(loaded.qpos, library.qpos)
     # the library records its test sources (the evaluation's test sets), kept through a round trip
     assert library.test_sources == loaded.test_sources == ("video",)
+    with np.load(tmp_path / "lib.npz") as data:  # a library written before it recorded them is refused
+        np.savez(tmp_path / "old.npz", **{k: data[k] for k in data.files if k != "test_sources"})
+    with pytest.raises(ValueError, match=r"old\.npz: a motion library without \['test_sources'\].*rebuild it"):
+        MotionLibrary.load(tmp_path / "old.npz")
     train = training_clips(loaded, 1)
     assert (train.splits == "train").all() and len(set(train.categories)) == train.num_clips
     assert np.array_equal(train.qpos[: train.lengths[0]],

@@ -191,6 +191,57 @@ def test_a_binary_stl_reads_as_merged_vertices_and_other_files_do_not(tmp_path):
     assert binary_stl(ascii_stl) is None and binary_stl(truncated) is None
 
 
+def _sphere_stl(path: Path, rings: int = 16, segments: int = 32) -> None:
+    """A binary STL of a unit sphere, its triangles wound outwards (counter-clockwise seen from
+    outside)."""
+    theta, phi = np.linspace(0, np.pi, rings + 1), np.linspace(0, 2 * np.pi, segments + 1)
+    grid = np.stack([np.sin(theta)[:, None] * np.cos(phi), np.sin(theta)[:, None] * np.sin(phi),
+                     np.cos(theta)[:, None] * np.ones_like(phi)], -1)
+    corners = []
+    for i in range(rings):
+        for j in range(segments):
+            a, b, c, d = grid[i, j], grid[i + 1, j], grid[i + 1, j + 1], grid[i, j + 1]
+            corners += [(a, b, c), (a, c, d)][1 if i == rings - 1 else 0:1 if i == 0 else 2]  # none degenerate
+    record = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
+    table = np.zeros(len(corners), record)
+    table["corners"] = np.array(corners)
+    path.write_bytes(b"\0" * 80 + np.array([len(corners)], "<u4").tobytes() + table.tobytes())
+
+
+def test_decimated_meshes_keep_their_place_size_and_winding_a_mirrored_one_included(tmp_path):
+    """GL-free: a sphere mesh drawn as it is and mirrored (scale -1 along x), decimated: MuJoCo
+    places, scales and winds the decimated copy as the file (the same world extent, the volume
+    outwards), and the drawn model has the fewer triangles."""
+    import mujoco
+
+    from pipeline.export.preview import _scene_model, decimate_meshes
+
+    _sphere_stl(tmp_path / "ball.stl")
+    (tmp_path / "robot.xml").write_text(
+        "<mujoco><asset><mesh name='plain' file='ball.stl' scale='0.1 0.1 0.1'/><mesh name='mirrored' file='ball.stl' scale='-0.2 0.1 0.1'/>"
+        "</asset><worldbody><body pos='0 0 1'><freejoint/><geom type='mesh' mesh='plain' pos='0.3 0 0'/>"
+        "<geom type='mesh' mesh='mirrored' pos='-0.3 0 0' euler='0 0 30'/></body></worldbody></mujoco>")
+    before, after = decimate_meshes(mujoco.MjSpec.from_file(str(tmp_path / "robot.xml")), 0.3)
+    assert before == 2 * 960 and after < 0.4 * before
+    models = [_scene_model(tmp_path / "robot.xml", detail) for detail in (1.0, 0.3)]
+    assert models[1].mesh_facenum.sum() < 0.4 * models[0].mesh_facenum.sum()
+    extents = []
+    for model in models:
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        per_geom = []
+        for geom in np.flatnonzero(model.geom_type == mujoco.mjtGeom.mjGEOM_MESH):
+            mesh = model.geom_dataid[geom]
+            vertices = model.mesh_vert[model.mesh_vertadr[mesh]:model.mesh_vertadr[mesh] + model.mesh_vertnum[mesh]]
+            faces = model.mesh_face[model.mesh_faceadr[mesh]:model.mesh_faceadr[mesh] + model.mesh_facenum[mesh]]
+            a, b, c = (vertices[faces[:, k]] for k in range(3))
+            assert np.einsum("fi,fi->f", a, np.cross(b, c)).sum() > 0, (model.nmeshface, geom)  # wound outwards
+            world = vertices @ data.geom_xmat[geom].reshape(3, 3).T + data.geom_xpos[geom]
+            per_geom.append([world.min(0), world.max(0)])
+        extents.append(np.array(per_geom))
+    assert np.abs(extents[0] - extents[1]).max() < 0.01  # m: where and as large as the full meshes
+
+
 def render_full_and_decimated(out: str) -> None:
     """Each robot in a few bent poses, seen by the previews' camera, drawn with every mesh
     triangle and with a tenth of them (the previews' default): the RGB frames, the masks of the
@@ -215,6 +266,7 @@ def render_full_and_decimated(out: str) -> None:
         for detail in (1.0, 0.1):
             with PreviewRenderer(mjcf, (160, 120), detail) as preview:
                 saved[f"{robot}_{detail}"] = np.stack(preview.frames(qpos, 30.0, 30.0))
+                saved[f"{robot}_{detail}_drawn"] = np.array(preview.model.mesh_facenum.sum())
                 scene_model, data = preview.model, preview.data
                 floor = [g for g in range(scene_model.ngeom) if scene_model.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE]
                 camera = mujoco.MjvCamera()  # the robot from the side, filling the frame's height
@@ -243,12 +295,13 @@ def test_decimated_meshes_draw_the_robot_where_the_full_meshes_do(tmp_path):
     for robot in ("g1", "h1_2"):
         before, after = frames[f"{robot}_faces"]
         assert before > 100_000 and after < 0.15 * before, (robot, before, after)
+        assert frames[f"{robot}_1.0_drawn"] >= before > after >= frames[f"{robot}_0.1_drawn"] - (frames[f"{robot}_1.0_drawn"] - before)
         full, decimated = frames[f"{robot}_1.0"], frames[f"{robot}_0.1"]
         assert full.shape == decimated.shape == (4, 120, 160, 3)
         for a, b in zip(frames[f"{robot}_1.0_mask"], frames[f"{robot}_0.1_mask"]):
             assert a.mean() > 0.02  # the robot is in view
             assert (a & b).sum() / (a | b).sum() > 0.95, robot  # 0.97-0.98 measured; 0.6-0.7 with a mesh out of its frame
-        assert (np.abs(full.astype(int) - decimated).max(-1) > 40).mean() < 0.01, robot
+        assert (np.abs(full.astype(int) - decimated).max(-1) > 40).mean() < 0.01, robot  # 0.1-0.2% measured
 
 
 def test_a_reused_preview_renderer_draws_each_motion_as_a_fresh_one_does(tmp_path):

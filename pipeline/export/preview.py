@@ -49,7 +49,7 @@ def binary_stl(path: str | Path) -> tuple[np.ndarray, np.ndarray] | None:
     data = Path(path).read_bytes()
     if len(data) < 84:
         return None
-    count = int(np.frombuffer(data, np.uint32, 1, 80)[0])
+    count = int(np.frombuffer(data, "<u4", 1, 80)[0])
     if len(data) != 84 + 50 * count:
         return None
     record = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attribute", "<u2")])
@@ -66,27 +66,33 @@ def binary_stl(path: str | Path) -> tuple[np.ndarray, np.ndarray] | None:
 
 
 def decimate_meshes(spec, keep: float) -> tuple[int, int]:
-    """Replace every binary-STL mesh of the MuJoCo ``spec`` (a ``mujoco.MjSpec``, changed in
-    place, not yet compiled) that has at least :data:`MIN_DECIMATED_FACES` triangles by a copy
-    with about ``keep`` (0-1] of them (quadric decimation, ``fast_simplification``), in the
-    file's own frame with the mesh's scale applied, so each geom keeps its pose; for drawing
-    only (the copy's inertia is computed as a shell, which a decimated mesh that is no longer
-    closed still has). Other meshes (other formats, a legacy ``refpos`` / ``refquat``) are
-    kept as they are. Returns the triangles of the replaced meshes before and after."""
+    """Replace the data of every binary-STL mesh of the MuJoCo ``spec`` (a ``mujoco.MjSpec``,
+    changed in place, not yet compiled) that has at least :data:`MIN_DECIMATED_FACES` triangles
+    by a copy with about ``keep`` (0-1] of them (quadric decimation, ``fast_simplification``),
+    for drawing only. The copy is the file's own vertices and triangles, so MuJoCo applies the
+    mesh's scale (a mirroring one included, whose winding it corrects), reference frame and
+    centring to it as to the file, and each geom keeps its pose; its inertia is computed as a
+    shell, which a decimated mesh that is no longer closed still has. Other meshes (other
+    formats, files this process cannot read) are kept as they are. Returns the triangles of
+    the replaced meshes before and after."""
     import fast_simplification
     import mujoco
 
+    if not 0.0 < keep <= 1.0:
+        raise ValueError(f"a mesh detail of {keep}: give the share of triangles kept, in (0, 1]")
     folder = Path(spec.modelfiledir) / (spec.meshdir or "")
     before = after = 0
     for mesh in spec.meshes:
-        legacy = np.any(mesh.refpos != 0.0) or np.any(mesh.refquat != [1.0, 0.0, 0.0, 0.0])
-        read = binary_stl(folder / mesh.file) if mesh.file.lower().endswith(".stl") and not legacy else None
+        name = Path(mesh.file).name if spec.strippath else mesh.file
+        try:
+            read = binary_stl(folder / name) if name.lower().endswith(".stl") and keep < 1.0 else None
+        except OSError:  # a file MuJoCo finds through a resource provider or virtual file system
+            read = None
         if read is None or len(read[1]) < MIN_DECIMATED_FACES:
             continue
         vertices, faces = read
-        points, triangles = fast_simplification.simplify((vertices * mesh.scale).astype(np.float32), faces,
-                                                         target_reduction=1.0 - keep)
-        mesh.file, mesh.scale = "", [1.0, 1.0, 1.0]
+        points, triangles = fast_simplification.simplify(vertices, faces, target_reduction=1.0 - keep)
+        mesh.file = ""
         mesh.uservert = np.asarray(points, np.float64).reshape(-1)
         mesh.userface = np.asarray(triangles, np.int32).reshape(-1)
         mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
@@ -100,8 +106,7 @@ def _scene_model(mjcf: str | Path, mesh_detail: float = 1.0):
     import mujoco
 
     spec = mujoco.MjSpec.from_file(str(mjcf))
-    if mesh_detail < 1.0:
-        decimate_meshes(spec, mesh_detail)
+    decimate_meshes(spec, mesh_detail)
     if not any(g.type == mujoco.mjtGeom.mjGEOM_PLANE for g in spec.worldbody.geoms):
         spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0.0, 0.0, 0.05],
                                 rgba=[0.75, 0.78, 0.8, 1.0])

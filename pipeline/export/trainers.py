@@ -249,7 +249,7 @@ def file_name(clip: MotionClip, fmt: str) -> str:
     return clip.clip_id.replace("/", "__") + FORMATS[fmt].suffix
 
 
-def export_clips(clips: list[MotionClip], model: ExportModel, formats: Mapping[str, Path],
+def export_clips(clips: list[MotionClip], model: ExportModel, formats: Mapping[str, str | Path],
                  fps: float) -> tuple[dict[str, dict], dict[str, float]]:
     """Every clip written in each format of ``formats`` (format: its folder), with each folder's
     manifest (and ProtoMotions' clip list). The clips are taken one at a time and written in
@@ -278,7 +278,7 @@ def export_clips(clips: list[MotionClip], model: ExportModel, formats: Mapping[s
         for fmt, spec in specs.items():
             start = time.perf_counter()
             try:
-                path = spec.writer(clip, model, fps, formats[fmt] / file_name(clip, fmt))
+                path = spec.writer(clip, model, fps, Path(formats[fmt]) / file_name(clip, fmt))
             except ValueError as error:
                 failed[fmt].append({"clip_id": clip.clip_id, "error": str(error)})
                 continue
@@ -287,7 +287,7 @@ def export_clips(clips: list[MotionClip], model: ExportModel, formats: Mapping[s
             rate = clip.fps if spec.keeps_rate else fps
             entries[fmt].append({"file": path.name, "clip_id": clip.clip_id, "fps": rate,
                                  "frames": len(output_times(len(clip.joints), clip.fps, rate)), **clip.meta})
-    manifests = {fmt: write_manifest(model, fmt, fps, formats[fmt], entries[fmt], failed[fmt])
+    manifests = {fmt: write_manifest(model, fmt, fps, Path(formats[fmt]), entries[fmt], failed[fmt])
                  for fmt in formats}
     return manifests, seconds
 
