@@ -53,8 +53,10 @@ caches: $(VENV)/.installed
 
 # Two pytest workers (pytest-xdist): the tests are independent; the longest go first, one to each
 # worker, and the others follow one at a time to whichever worker is free (tests/conftest.py).
+# One BLAS/OpenMP thread per worker, as the stages' own workers run (pipeline/parallel.py): two
+# workers with a thread pool each, beside the DVC runs some tests start, oversubscribe 2 cores.
 test: setup caches
-	python -m pytest -n 2 --dist load --maxschedchunk 1
+	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python -m pytest -n 2 --dist load --maxschedchunk 1
 
 shared: setup
 	dvc exp run -S dataset=shared $(SETTINGS) $(T)
