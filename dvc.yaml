@@ -160,6 +160,7 @@ stages:
         - pipeline/robots/config.py
         - pipeline/simulation/kinematics.py
         - pipeline/io
+        - stages/_common.py
       params:
         - export
       outs:

@@ -28,12 +28,12 @@ from pathlib import Path
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from pipeline.config import build, compose
+from pipeline.config import compose
 from pipeline.export.trainers import FORMATS, ExportModel, MotionClip, export_clips
 from pipeline.io import schema
 from pipeline.io.parquet import read_partitioned, write_json
-from pipeline.robots.config import RobotConfig
 from pipeline.robots.layouts import convert_layout
+from stages._common import robot_config
 
 
 def clips_of(cfg: DictConfig, robot: str, where: str | None) -> tuple[list[MotionClip], list[str]]:
@@ -61,7 +61,7 @@ def clips_of(cfg: DictConfig, robot: str, where: str | None) -> tuple[list[Motio
 def export_model(cfg: DictConfig, robot: str) -> ExportModel:
     """The MuJoCo model of the configured robot ``robot`` with the foot body of each contact
     region (the link of the region's sole point)."""
-    config = build(RobotConfig, OmegaConf.to_container(cfg.robots[robot], resolve=True))
+    config = robot_config(cfg, robot)
     links = {region: config.points[point].link for region, point in config.feet.items()}
     return ExportModel(robot, config.mjcf, links)
 

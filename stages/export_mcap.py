@@ -21,11 +21,11 @@ import sys
 from pathlib import Path
 
 import pandas as pd
-from omegaconf import OmegaConf
 
-from pipeline.config import build, compose
+from pipeline.config import compose
 from pipeline.export.clips import human_clip, robot_motion_clip, rollout_clip
 from pipeline.export.foxglove import write_mcap
+from stages._common import robot_config, train_config
 
 TABLES = {"human": "human_motion", "curated": "curated_chunks", "retargeted": "retargeted", "rollout": "motion_clips"}
 
@@ -61,9 +61,7 @@ def main(argv: list[str]) -> list[Path]:
         root = root / f"robot={args.robot}"
     frame = pd.read_parquet(root)
     chosen = select(frame, args.id, args.where, args.limit)
-    from pipeline.robots.config import RobotConfig
-
-    robot = build(RobotConfig, OmegaConf.to_container(cfg.robots[args.robot], resolve=True))
+    robot = robot_config(cfg, args.robot)
     if args.table == "rollout":
         clips = rollout_clips(cfg, robot, args.robot, args.policy, chosen.chunk_id.tolist())
     elif args.table == "retargeted":
@@ -79,13 +77,12 @@ def main(argv: list[str]) -> list[Path]:
 def rollout_clips(cfg, robot, name: str, policy: str, chunk_ids: list[str]):
     import torch
 
-    from pipeline.learning.config import TrainConfig
     from pipeline.learning.evaluate import pd_replay, policy_controller
     from pipeline.learning.motion_library import MotionLibrary
     from pipeline.learning.train import load_policy, make_env
 
     torch.set_num_threads(1)
-    train = build(TrainConfig, OmegaConf.to_container(cfg.train, resolve=True))
+    train = train_config(cfg)
     library = MotionLibrary.load(Path(str(cfg.catalog.datasets.motion_library.path)) / f"robot={name}" / "library.npz")
     env = make_env(robot, library, train, num_envs=1, auto_reset=False)
     if policy == "pd_replay":

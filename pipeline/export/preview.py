@@ -58,8 +58,9 @@ def binary_stl(path: str | Path) -> tuple[np.ndarray, np.ndarray] | None:
     bits = corners.view(np.uint32)
     high = (bits[:, 0].astype(np.uint64) << np.uint64(32)) | bits[:, 1]
     order = np.lexsort((bits[:, 2], high))
+    high, low = high[order], bits[order, 2]
     first = np.ones(len(order), dtype=bool)
-    first[1:] = (high[order][1:] != high[order][:-1]) | (bits[order, 2][1:] != bits[order, 2][:-1])
+    first[1:] = (high[1:] != high[:-1]) | (low[1:] != low[:-1])
     index = np.empty(len(order), dtype=np.int32)
     index[order] = np.cumsum(first) - 1
     return corners[order[first]].astype(np.float64), index.reshape(-1, 3)
@@ -80,12 +81,14 @@ def decimate_meshes(spec, keep: float) -> tuple[int, int]:
 
     if not 0.0 < keep <= 1.0:
         raise ValueError(f"a mesh detail of {keep}: give the share of triangles kept, in (0, 1]")
+    if keep == 1.0:
+        return 0, 0
     folder = Path(spec.modelfiledir) / (spec.meshdir or "")
     before = after = 0
     for mesh in spec.meshes:
         name = Path(mesh.file).name if spec.strippath else mesh.file
         try:
-            read = binary_stl(folder / name) if name.lower().endswith(".stl") and keep < 1.0 else None
+            read = binary_stl(folder / name) if name.lower().endswith(".stl") else None
         except OSError:  # a file MuJoCo finds through a resource provider or virtual file system
             read = None
         if read is None or len(read[1]) < MIN_DECIMATED_FACES:
