@@ -408,6 +408,7 @@ retarget:
     contact_iterations: 2
     contact_slack_m: 0.0075
     contact_boost: 30.0
+    pin_bounds: false
   ik:
     posture_cost: 0.01
     iterations: 4

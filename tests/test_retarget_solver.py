@@ -255,20 +255,46 @@ def test_grounding_holds_touching_regions_that_are_not_planted(g1, standing):
     assert feet[..., 2].min() > 0.025
 
 
-def test_joint_limits_hold_exactly(g1, standing):
-    """Targets of a pose beyond the knee and waist limits: without limits the solution follows
-    them out of range; with them every frame stays inside the 98% box."""
+def _beyond_the_limits(g1, standing) -> tuple[Targets, RobotTrajectory]:
+    """Targets of the standing pose with the left knee and the waist pitch beyond their limits."""
     targets, x0 = standing
-    robot, kin = g1.robot, g1.kin
+    robot = g1.robot
     beyond = x0.joints.copy()
     beyond[:, robot.joint_names.index("left_knee_joint")] = -0.6
     beyond[:, robot.joint_names.index("waist_pitch_joint")] = 0.9
-    points = kin.points(robot.configuration(x0.root_pos, x0.root_rot, beyond))
-    demanding = dataclasses.replace(targets, **matched_targets(robot, points))
+    points = g1.kin.points(robot.configuration(x0.root_pos, x0.root_rot, beyond))
+    return dataclasses.replace(targets, **matched_targets(robot, points)), x0
+
+
+def test_joint_limits_hold_exactly(g1, standing):
+    """Targets of a pose beyond the knee and waist limits: without limits the solution follows
+    them out of range; with them every frame stays inside the 98% box."""
+    demanding, x0 = _beyond_the_limits(g1, standing)
+    robot = g1.robot
     free, _ = _solve(g1, demanding, g1.config.weights("sink"), x0)
     assert not np.all(free.joints >= robot.lower)
     held, _ = _solve(g1, demanding, g1.config.weights("physink"), x0)
     assert np.all(held.joints >= robot.lower) and np.all(held.joints <= robot.upper)
+
+
+def test_pinned_bounds_give_steps_the_model_predicts(g1, standing):
+    """On the same targets beyond the limits, PhySINK with ``pin_bounds`` (a step that crosses
+    a joint bound solved again with the joint pinned there) stays in the box as exactly, and
+    its steps are the ones its Gauss-Newton model priced: far fewer are rejected than when
+    the crossing joints are clipped (46 at this commit, none pinned), and it ends at a lower
+    cost in the same iterations."""
+    demanding, x0 = _beyond_the_limits(g1, standing)
+    robot, weights = g1.robot, g1.config.weights("physink")
+    ends = {}
+    for pin_bounds in (False, True):
+        settings = dataclasses.replace(SolverSettings(), max_iterations=15, pin_bounds=pin_bounds)
+        problem = Problem(robot, g1.kin, demanding, weights, settings)
+        x, info = solve(problem, x0)
+        assert np.all(x.joints >= robot.lower) and np.all(x.joints <= robot.upper)
+        ends[pin_bounds] = (info.rejected, problem.cost(x, None))
+    (clipped_rejected, clipped_cost), (pinned_rejected, pinned_cost) = ends[False], ends[True]
+    assert clipped_rejected >= 10 and pinned_rejected <= clipped_rejected // 5
+    assert pinned_cost < 0.9 * clipped_cost
 
 
 def test_joints_that_move_no_point_are_left_out_of_the_solve_exactly(g1, h1_2):
@@ -475,6 +501,46 @@ def test_the_predicted_decrease_is_the_model_s_without_a_product_with_h(problem,
     predicted = -(2.0 * lin.grad @ step + step @ lin.system.dense() @ step)
     assert cost - new_cost == pytest.approx(predicted, rel=1e-9)
     assert ratio == pytest.approx(1.0, abs=1e-9)
+
+
+class _LinearInABox(_Linear):
+    """Linear residuals with the second variable boxed in just past the start, where the
+    unconstrained step would carry it further (``apply`` projects onto the box)."""
+
+    lower, upper = np.array([-np.inf, -1.5]), np.array([np.inf, -0.9])
+
+    def apply(self, x, step):
+        return np.clip(x + step, self.lower, self.upper)
+
+    def step_bounds(self, x):
+        return self.lower - x, self.upper - x
+
+
+def test_a_step_that_crosses_a_bound_is_solved_again_with_the_variable_pinned():
+    """From (3, -1) the damped Gauss-Newton step of the boxed linear problem carries the second
+    variable to about -0.83, past its bound -0.9. With ``pin_bounds`` the step puts it on the
+    bound and the first variable at the minimiser of the damped model given that (the dense
+    system solved with the second variable fixed), and the gain ratio is 1, since the model
+    is exact and describes the step taken; clipped instead, the first variable keeps the value
+    it had for a second variable that never got there, and the ratio is off."""
+    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, _step
+
+    problem, x, lam = _LinearInABox(), np.array([3.0, -1.0]), 1e-2
+    lin = problem.linearize(x, True)
+    hessian, grad = lin.system.blocks[0, 0], lin.grad
+    damped = hessian + np.diag(lam * (np.diag(hessian) + 1e-6))
+    free = np.linalg.solve(damped, -grad)
+    assert x[1] + free[1] > problem.upper[1] + 0.05  # the unconstrained step crosses the bound
+    pinned = problem.upper[1] - x[1]
+    first = (-grad[0] - damped[0, 1] * pinned) / damped[0, 0]
+    settings = LmSettings(max_step=100.0, pin_bounds=True)
+    candidate, cost, new_cost, _, ratio = _step(problem, x, lam, settings, True, SolveInfo())
+    assert candidate == pytest.approx(x + np.array([first, pinned]), rel=1e-9)
+    assert new_cost < cost and ratio == pytest.approx(1.0, abs=1e-6)  # pinned to about H / PIN
+    clipped, *_, clipped_ratio = _step(problem, x, lam, dataclasses.replace(settings, pin_bounds=False), True,
+                                       SolveInfo())
+    assert clipped == pytest.approx(np.array([x[0] + free[0], problem.upper[1]]), rel=1e-9)
+    assert clipped_ratio < 0.9  # the model predicted the decrease of a step not taken
 
 
 @pytest.mark.parametrize("backtracks", [0, 1])

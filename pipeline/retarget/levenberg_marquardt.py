@@ -3,17 +3,22 @@ variable and an active set for box bounds.
 
 The loop knows nothing of robots: a :class:`LeastSquares` problem linearises at an iterate
 (cost, banded Gauss-Newton matrix, gradient, and the reweighting it holds fixed while steps are
-tried), evaluates the cost of a candidate, applies a step, and names the variables a bound
-holds. Two kinds of iterations: :func:`frame_wise` ones on the terms of single frames (cheap,
-block-diagonal, every frame on its own) bring each frame near its own optimum; :func:`banded`
-ones on the whole problem settle the trajectory. The caller composes them (and times them:
+tried), evaluates the cost of a candidate, applies a step (projected onto its bounds), names
+the variables a bound holds and says how far each variable may move before it meets its bound.
+With ``pin_bounds``, a step that would carry variables past their bounds is solved again with
+them pinned at the bounds (:func:`bounded_solve`), so the other variables make up for them and
+the model's predicted decrease is that of the step taken; without, the problem's projection
+clips the step behind the model's back (one solve per step instead of two). Two kinds of
+iterations: :func:`frame_wise` ones on the terms of single frames (cheap, block-diagonal, every
+frame on its own) bring each frame near its own optimum; :func:`banded` ones on the whole
+problem settle the trajectory. The caller composes them (and times them:
 :class:`SolveInfo`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
@@ -52,6 +57,8 @@ class LeastSquares(Protocol):
 
     def fixed_mask(self, x: Any, grad: np.ndarray) -> np.ndarray: ...
 
+    def step_bounds(self, x: Any) -> tuple[np.ndarray, np.ndarray]: ...
+
 
 @dataclass(frozen=True)
 class LmSettings:
@@ -63,7 +70,8 @@ class LmSettings:
     No variable moves more than ``max_step`` per step; a phase stops when the relative cost
     decrease of an accepted step falls under ``tolerance``, and banded iterations also when the
     next one's is predicted to (:func:`next_decrease_is_small`, with ``predict_ratio``; ``None``:
-    never predicted)."""
+    never predicted). ``pin_bounds``: a step that crosses bounds is solved again with those
+    variables pinned there (:func:`bounded_solve`)."""
 
     damping: float = 1e-3
     max_retries: int = 8
@@ -71,6 +79,7 @@ class LmSettings:
     max_step: float = 1.0
     tolerance: float = 3e-3
     predict_ratio: float | None = 0.97
+    pin_bounds: bool = False
 
 
 @dataclass
@@ -79,6 +88,34 @@ class SolveInfo:
     rejected: int = 0  # candidates whose cost did not decrease (halved steps included)
     seconds: float = 0.0
     history: list[float] = field(default_factory=list)
+
+
+#: The damping that pins a variable: its step is then the right-hand side over this, to about
+#: ``H / PIN`` (1e-6 of a step or less at the Gauss-Newton matrices' scale, about 1e6).
+PIN = 1e12
+
+#: How far a solved step may pass a bound before the variable is pinned (the problem's
+#: ``apply`` clips what is left).
+BOUND_SLACK = 1e-9
+
+
+def bounded_solve(solve: Callable[[np.ndarray, np.ndarray], np.ndarray], rhs: np.ndarray, damping: np.ndarray,
+                  low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The step of ``solve(rhs, damping)`` (which solves ``(H + diag(damping)) s = rhs``) kept
+    within ``low <= s <= high``: where the first solve leaves those bounds (by more than
+    :data:`BOUND_SLACK`), those variables are pinned at the bound they crossed (damping
+    :data:`PIN`, right-hand side ``PIN`` times the bound) and the system is solved again, so the
+    free variables are the minimiser of the damped model with the pinned ones at their bounds
+    (one more solve; no second round: a free variable that the new solve carries past its bound
+    is left to the caller's projection). Returns the step and the right-hand side and damping
+    it solved with, whose ``s.rhs - s.D s`` is the step's ``s.H s``."""
+    step = solve(rhs, damping)
+    outside = (step < low - BOUND_SLACK) | (step > high + BOUND_SLACK)
+    if outside.any():
+        damping = np.where(outside, PIN, damping)
+        rhs = np.where(outside, PIN * np.clip(step, low, high), rhs)
+        step = solve(rhs, damping)
+    return step, rhs, damping
 
 
 def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, temporal: bool, info: SolveInfo):
@@ -91,13 +128,13 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
     lin = problem.linearize(x, temporal)
     cost, system, grad, reweighting = lin.cost, lin.system, lin.grad, lin.reweighting
     fixed = problem.fixed_mask(x, grad)
+    low, high = problem.step_bounds(x) if settings.pin_bounds else (-np.inf, np.inf)
     diag = system.diagonal()
     band = system.band()
-    rhs = np.where(fixed, 0.0, -grad)
     for _ in range(settings.max_retries):
-        damping = lam * (diag + 1e-6)
-        damping[fixed] = 1e12
-        step = system.solve(rhs, damping, band)
+        damping = np.where(fixed, PIN, lam * (diag + 1e-6))
+        step, rhs, damping = bounded_solve(lambda r, d: system.solve(r, d, band), np.where(fixed, 0.0, -grad),
+                                           damping, low, high)
         # cost(x + a s) ~ cost + 2 a g.s + a^2 s.H s (cost = |r|^2, g = J^T r, H = J^T J), and
         # the solve itself gives s.H s: (H + diag(damping)) s = rhs, so s.H s = s.rhs - s.D s
         curvature = step @ rhs - step @ (damping * step)
@@ -158,11 +195,16 @@ def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSetti
         lin = problem.linearize(x, False)
         cost, grad, reweighting, costs = lin.cost, lin.grad, lin.reweighting, lin.frame_costs
         fixed = problem.fixed_mask(x, grad).reshape(frames, m)
+        low, high = ((bound.reshape(frames, m) for bound in problem.step_bounds(x)) if settings.pin_bounds
+                     else (-np.inf, np.inf))
         blocks = lin.system.blocks[0]
         diag = np.diagonal(blocks, axis1=1, axis2=2)
-        damping = np.where(fixed, 1e12, lam[:, None] * (diag + 1e-6))
-        step = np.linalg.solve(blocks + damping[:, :, None] * np.eye(m),
-                               np.where(fixed, 0.0, -grad.reshape(frames, m))[..., None])[..., 0]
+
+        def solve(rhs: np.ndarray, damping: np.ndarray) -> np.ndarray:  # every frame's block at once
+            return np.linalg.solve(blocks + damping[:, :, None] * np.eye(m), rhs[..., None])[..., 0]
+
+        step, _, _ = bounded_solve(solve, np.where(fixed, 0.0, -grad.reshape(frames, m)),
+                                   np.where(fixed, PIN, lam[:, None] * (diag + 1e-6)), low, high)
         largest = np.abs(step).max(axis=1, keepdims=True)
         step *= np.minimum(1.0, settings.max_step / np.maximum(largest, 1e-300))
         step[~active] = 0.0

@@ -22,8 +22,11 @@ ground weight on exactly those (frame, region) pairs whose sole point is still a
 times); chunks whose contacts all touch are not changed.
 
 Joint positions: with ``limits`` on, the iterate never leaves the box ``limit_factor`` x the MJCF
-range: steps are projected onto it and variables held at a bound by the gradient are fixed for
-the step (active set), so every output satisfies the limits exactly. Joint speeds: the hinge
+range: variables held at a bound by the gradient are fixed for the step (active set), steps
+are projected onto the box, so every output satisfies the limits exactly. With the solver's
+``pin_bounds``, a step that would carry joints past their bounds is first solved again with
+them pinned there (:func:`~pipeline.retarget.levenberg_marquardt.bounded_solve`): the rest of
+the body makes up for them, where clipping leaves a change the Gauss-Newton model never saw. Joint speeds: the hinge
 term does nearly all the work; a final projection (:func:`limit_speeds`) makes them exact, and
 :class:`SolveInfo` records how far it and the box moved the solution.
 """
@@ -75,7 +78,9 @@ class SolverSettings:
     :mod:`pipeline.retarget.terms`. ``ground_touch_m``: the grounding term also holds a region
     whose target sole's lowest point is within this height (m) of the floor (``None``: only
     the planted contact labels). ``contact_rounds``, ``contact_iterations``,
-    ``contact_slack_m`` and ``contact_boost``: :func:`enforce_contacts`."""
+    ``contact_slack_m`` and ``contact_boost``: :func:`enforce_contacts`. ``pin_bounds``: steps
+    that cross a joint bound are solved again with those joints pinned at it (the module's
+    docstring)."""
 
     max_iterations: int = 8
     frame_iterations: int = 2
@@ -94,10 +99,12 @@ class SolverSettings:
     contact_iterations: int = 2
     contact_slack_m: float = 0.0075
     contact_boost: float = 30.0
+    pin_bounds: bool = False
 
     def lm(self) -> LmSettings:
         return LmSettings(damping=self.damping, max_retries=self.max_retries, backtracks=self.backtracks,
-                          max_step=self.max_step, tolerance=self.tolerance, predict_ratio=self.predict_ratio)
+                          max_step=self.max_step, tolerance=self.tolerance, predict_ratio=self.predict_ratio,
+                          pin_bounds=self.pin_bounds)
 
 
 @dataclass(frozen=True)
@@ -231,6 +238,17 @@ class Problem:
         if self.weights.limits:
             out.joints = np.clip(out.joints, self.robot.lower, self.robot.upper)
         return out
+
+    def step_bounds(self, x: RobotTrajectory) -> tuple[np.ndarray, np.ndarray]:
+        """How far each variable may move from ``x`` (lower and upper, (T m,) each, rad for the
+        joints): to the joint box with ``limits`` on, unbounded otherwise and for the root."""
+        low = np.full((self.frames, self.vars_per_frame), -np.inf)
+        high = np.full((self.frames, self.vars_per_frame), np.inf)
+        if self.weights.limits:
+            joints = self.free(x.joints)
+            low[:, 6:] = self.free(self.robot.lower) - joints
+            high[:, 6:] = self.free(self.robot.upper) - joints
+        return low.reshape(-1), high.reshape(-1)
 
     def fixed_mask(self, x: RobotTrajectory, grad: np.ndarray) -> np.ndarray:
         """Variables held at a joint bound by the gradient (active set), as a (T m,) mask."""
