@@ -281,8 +281,8 @@ def test_pinned_bounds_give_steps_the_model_predicts(g1, standing):
     """On the same targets beyond the limits, PhySINK with ``pin_bounds`` (a step that crosses
     a joint bound solved again with the joint pinned there) stays in the box as exactly, and
     its steps are the ones its Gauss-Newton model priced: far fewer are rejected than when
-    the crossing joints are clipped (46 at this commit, none pinned), and it ends at a lower
-    cost in the same iterations."""
+    the crossing joints are clipped (46 clipped, 0 pinned at this commit), and it ends at a
+    lower cost under the same iteration cap."""
     demanding, x0 = _beyond_the_limits(g1, standing)
     robot, weights = g1.robot, g1.config.weights("physink")
     ends = {}
@@ -518,7 +518,7 @@ class _LinearInABox(_Linear):
 
 def test_a_step_that_crosses_a_bound_is_solved_again_with_the_variable_pinned():
     """From (3, -1) the damped Gauss-Newton step of the boxed linear problem carries the second
-    variable to about -0.83, past its bound -0.9. With ``pin_bounds`` the step puts it on the
+    variable to about +0.65, past its bound -0.9. With ``pin_bounds`` the step puts it on the
     bound and the first variable at the minimiser of the damped model given that (the dense
     system solved with the second variable fixed), and the gain ratio is 1, since the model
     is exact and describes the step taken; clipped instead, the first variable keeps the value

@@ -1,7 +1,8 @@
 """Benchmark ``profile``: where the time of one PhySINK Levenberg-Marquardt iteration goes.
 
 PhySINK (every term) on the kept chunks of the shared samples for one robot, each chunk solved
-once under :mod:`cProfile`, one thread. The profile's own time is grouped by the code that
+once under :mod:`cProfile`, one thread, with the Hydra overrides given (as ``retarget``'s, e.g.
+``retarget.solver.pin_bounds=true``). The profile's own time is grouped by the code that
 runs (:data:`GROUPS`): Pinocchio (its calls and the array code around them), the linear solves
 (the banded Cholesky through ``scipy.linalg``, the frame-wise batched solves), the objective
 terms (residuals and Jacobian blocks), the assembly of the banded normal equations, the
@@ -162,7 +163,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
     single_thread()
     with tempfile.TemporaryDirectory() as tmp:
-        cfg, chunks = curated_chunks(["dataset=shared"], Path(tmp))
+        cfg, chunks = curated_chunks(["dataset=shared", *args.overrides], Path(tmp))
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     rt, posed = posed_chunks(cfg, config, args.robot, chunks)
     for (joints, feet), contacts, planted, fps, _ in posed[:2]:  # warm caches and allocations
@@ -197,7 +198,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
           + ", ".join(f"{name} {n / max(rejected['rejected'], 1):.0%}" for name, n in led.items())
           + "; of the summed rises: "
           + ", ".join(f"{name} {share:.0%}" for name, share in rise_shares.items() if share >= 0.005))
-    return {"benchmark": "profile", "machine": machine(), "robot": args.robot, "chunks": len(posed),
+    return {"benchmark": "profile", "machine": machine(), "robot": args.robot, "overrides": args.overrides,
+            "chunks": len(posed),
             "iterations": iterations, "ms_per_iteration": 1e3 * total / iterations,
             "ms_per_iteration_by_group": per_iteration, "calls_per_chunk": per_chunk,
             "rejected_candidates_per_chunk": rejected["rejected"] / len(posed),
@@ -209,3 +211,4 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--robot", default="g1")
     parser.add_argument("--json", type=Path, help="write the results here")
+    parser.add_argument("overrides", nargs="*", help="Hydra overrides (e.g. retarget.solver.pin_bounds=true)")

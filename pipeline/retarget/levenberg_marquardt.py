@@ -7,7 +7,8 @@ tried), evaluates the cost of a candidate, applies a step (projected onto its bo
 the variables a bound holds and says how far each variable may move before it meets its bound.
 With ``pin_bounds``, a step that would carry variables past their bounds is solved again with
 them pinned at the bounds (:func:`bounded_solve`), so the other variables make up for them and
-the model's predicted decrease is that of the step taken; without, the problem's projection
+the model's predicted decrease is that of the step taken (unless the second solve carries
+another variable past its bound: that one is clipped); without, the problem's projection
 clips the step behind the model's back (one solve per step instead of two). Two kinds of
 iterations: :func:`frame_wise` ones on the terms of single frames (cheap, block-diagonal, every
 frame on its own) bring each frame near its own optimum; :func:`banded` ones on the whole
@@ -94,8 +95,8 @@ class SolveInfo:
 #: ``H / PIN`` (1e-6 of a step or less at the Gauss-Newton matrices' scale, about 1e6).
 PIN = 1e12
 
-#: How far a solved step may pass a bound before the variable is pinned (the problem's
-#: ``apply`` clips what is left).
+#: How far a solved step may pass a bound before the variable is pinned (the variables' units:
+#: m, rad; the problem's ``apply`` clips what is left).
 BOUND_SLACK = 1e-9
 
 
@@ -103,14 +104,15 @@ def bounded_solve(solve: Callable[[np.ndarray, np.ndarray], np.ndarray], rhs: np
                   low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The step of ``solve(rhs, damping)`` (which solves ``(H + diag(damping)) s = rhs``) kept
     within ``low <= s <= high``: where the first solve leaves those bounds (by more than
-    :data:`BOUND_SLACK`), those variables are pinned at the bound they crossed (damping
+    :data:`BOUND_SLACK`; variables already pinned by ``damping``, whose steps are about ``H /
+    PIN``, are left as they are), those variables are pinned at the bound they crossed (damping
     :data:`PIN`, right-hand side ``PIN`` times the bound) and the system is solved again, so the
     free variables are the minimiser of the damped model with the pinned ones at their bounds
     (one more solve; no second round: a free variable that the new solve carries past its bound
     is left to the caller's projection). Returns the step and the right-hand side and damping
     it solved with, whose ``s.rhs - s.D s`` is the step's ``s.H s``."""
     step = solve(rhs, damping)
-    outside = (step < low - BOUND_SLACK) | (step > high + BOUND_SLACK)
+    outside = ((step < low - BOUND_SLACK) | (step > high + BOUND_SLACK)) & (damping < PIN)
     if outside.any():
         damping = np.where(outside, PIN, damping)
         rhs = np.where(outside, PIN * np.clip(step, low, high), rhs)
@@ -195,8 +197,10 @@ def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSetti
         lin = problem.linearize(x, False)
         cost, grad, reweighting, costs = lin.cost, lin.grad, lin.reweighting, lin.frame_costs
         fixed = problem.fixed_mask(x, grad).reshape(frames, m)
-        low, high = ((bound.reshape(frames, m) for bound in problem.step_bounds(x)) if settings.pin_bounds
-                     else (-np.inf, np.inf))
+        low, high = -np.inf, np.inf
+        if settings.pin_bounds:  # a stopped frame's step is dropped: nothing to pin there
+            low, high = (np.where(active[:, None], bound.reshape(frames, m), limit)
+                         for bound, limit in zip(problem.step_bounds(x), (-np.inf, np.inf)))
         blocks = lin.system.blocks[0]
         diag = np.diagonal(blocks, axis1=1, axis2=2)
 

@@ -24,11 +24,12 @@ times); chunks whose contacts all touch are not changed.
 Joint positions: with ``limits`` on, the iterate never leaves the box ``limit_factor`` x the MJCF
 range: variables held at a bound by the gradient are fixed for the step (active set), steps
 are projected onto the box, so every output satisfies the limits exactly. With the solver's
-``pin_bounds``, a step that would carry joints past their bounds is first solved again with
-them pinned there (:func:`~pipeline.retarget.levenberg_marquardt.bounded_solve`): the rest of
-the body makes up for them, where clipping leaves a change the Gauss-Newton model never saw. Joint speeds: the hinge
-term does nearly all the work; a final projection (:func:`limit_speeds`) makes them exact, and
-:class:`SolveInfo` records how far it and the box moved the solution.
+``pin_bounds``, a step that would carry joints past their bounds is solved again with them
+pinned there (:func:`~pipeline.retarget.levenberg_marquardt.bounded_solve`): the rest of the
+body makes up for them, where clipping leaves a change the Gauss-Newton model never saw.
+Joint speeds: the hinge term does nearly all the work; a final projection
+(:func:`limit_speeds`) makes them exact, and :class:`SolveInfo` records how far it and the box
+moved the solution.
 """
 
 from __future__ import annotations
