@@ -162,8 +162,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     from pipeline.retarget.run import RetargetConfig
 
     single_thread()
+    overrides = ["dataset=shared", *args.overrides]
     with tempfile.TemporaryDirectory() as tmp:
-        cfg, chunks = curated_chunks(["dataset=shared", *args.overrides], Path(tmp))
+        cfg, chunks = curated_chunks(overrides, Path(tmp))
     config = build(RetargetConfig, OmegaConf.to_container(cfg.retarget, resolve=True))
     rt, posed = posed_chunks(cfg, config, args.robot, chunks)
     for (joints, feet), contacts, planted, fps, _ in posed[:2]:  # warm caches and allocations
@@ -198,7 +199,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
           + ", ".join(f"{name} {n / max(rejected['rejected'], 1):.0%}" for name, n in led.items())
           + "; of the summed rises: "
           + ", ".join(f"{name} {share:.0%}" for name, share in rise_shares.items() if share >= 0.005))
-    return {"benchmark": "profile", "machine": machine(), "robot": args.robot, "overrides": args.overrides,
+    return {"benchmark": "profile", "machine": machine(), "robot": args.robot, "overrides": overrides,
             "chunks": len(posed),
             "iterations": iterations, "ms_per_iteration": 1e3 * total / iterations,
             "ms_per_iteration_by_group": per_iteration, "calls_per_chunk": per_chunk,

@@ -101,9 +101,10 @@ BOUND_SLACK = 1e-9
 
 
 def bounded_solve(solve: Callable[[np.ndarray, np.ndarray], np.ndarray], rhs: np.ndarray, damping: np.ndarray,
-                  low: np.ndarray, high: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                  bounds: tuple[np.ndarray, np.ndarray] | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The step of ``solve(rhs, damping)`` (which solves ``(H + diag(damping)) s = rhs``) kept
-    within ``low <= s <= high``: where the first solve leaves those bounds (by more than
+    within ``bounds`` = ``(low, high)``, ``low <= s <= high`` (``None``: one solve, unbounded):
+    where the first solve leaves those bounds (by more than
     :data:`BOUND_SLACK`; variables already pinned by ``damping``, whose steps are about ``H /
     PIN``, are left as they are), those variables are pinned at the bound they crossed (damping
     :data:`PIN`, right-hand side ``PIN`` times the bound) and the system is solved again, so the
@@ -112,6 +113,9 @@ def bounded_solve(solve: Callable[[np.ndarray, np.ndarray], np.ndarray], rhs: np
     is left to the caller's projection). Returns the step and the right-hand side and damping
     it solved with, whose ``s.rhs - s.D s`` is the step's ``s.H s``."""
     step = solve(rhs, damping)
+    if bounds is None:
+        return step, rhs, damping
+    low, high = bounds
     outside = ((step < low - BOUND_SLACK) | (step > high + BOUND_SLACK)) & (damping < PIN)
     if outside.any():
         damping = np.where(outside, PIN, damping)
@@ -130,13 +134,13 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
     lin = problem.linearize(x, temporal)
     cost, system, grad, reweighting = lin.cost, lin.system, lin.grad, lin.reweighting
     fixed = problem.fixed_mask(x, grad)
-    low, high = problem.step_bounds(x) if settings.pin_bounds else (-np.inf, np.inf)
+    bounds = problem.step_bounds(x) if settings.pin_bounds else None
     diag = system.diagonal()
     band = system.band()
+    descent = np.where(fixed, 0.0, -grad)
     for _ in range(settings.max_retries):
         damping = np.where(fixed, PIN, lam * (diag + 1e-6))
-        step, rhs, damping = bounded_solve(lambda r, d: system.solve(r, d, band), np.where(fixed, 0.0, -grad),
-                                           damping, low, high)
+        step, rhs, damping = bounded_solve(lambda r, d: system.solve(r, d, band), descent, damping, bounds)
         # cost(x + a s) ~ cost + 2 a g.s + a^2 s.H s (cost = |r|^2, g = J^T r, H = J^T J), and
         # the solve itself gives s.H s: (H + diag(damping)) s = rhs, so s.H s = s.rhs - s.D s
         curvature = step @ rhs - step @ (damping * step)
@@ -197,10 +201,11 @@ def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSetti
         lin = problem.linearize(x, False)
         cost, grad, reweighting, costs = lin.cost, lin.grad, lin.reweighting, lin.frame_costs
         fixed = problem.fixed_mask(x, grad).reshape(frames, m)
-        low, high = -np.inf, np.inf
+        bounds = None
         if settings.pin_bounds:  # a stopped frame's step is dropped: nothing to pin there
-            low, high = (np.where(active[:, None], bound.reshape(frames, m), limit)
-                         for bound, limit in zip(problem.step_bounds(x), (-np.inf, np.inf)))
+            low, high = problem.step_bounds(x)
+            bounds = (np.where(active[:, None], low.reshape(frames, m), -np.inf),
+                      np.where(active[:, None], high.reshape(frames, m), np.inf))
         blocks = lin.system.blocks[0]
         diag = np.diagonal(blocks, axis1=1, axis2=2)
 
@@ -208,7 +213,7 @@ def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSetti
             return np.linalg.solve(blocks + damping[:, :, None] * np.eye(m), rhs[..., None])[..., 0]
 
         step, _, _ = bounded_solve(solve, np.where(fixed, 0.0, -grad.reshape(frames, m)),
-                                   np.where(fixed, PIN, lam[:, None] * (diag + 1e-6)), low, high)
+                                   np.where(fixed, PIN, lam[:, None] * (diag + 1e-6)), bounds)
         largest = np.abs(step).max(axis=1, keepdims=True)
         step *= np.minimum(1.0, settings.max_step / np.maximum(largest, 1e-300))
         step[~active] = 0.0

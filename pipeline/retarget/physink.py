@@ -252,14 +252,11 @@ class Problem:
         return low.reshape(-1), high.reshape(-1)
 
     def fixed_mask(self, x: RobotTrajectory, grad: np.ndarray) -> np.ndarray:
-        """Variables held at a joint bound by the gradient (active set), as a (T m,) mask."""
-        mask = np.zeros((self.frames, self.vars_per_frame), dtype=bool)
-        if self.weights.limits:
-            g = grad.reshape(self.frames, self.vars_per_frame)[:, 6:]
-            tol = 1e-12
-            joints, lower, upper = self.free(x.joints), self.free(self.robot.lower), self.free(self.robot.upper)
-            mask[:, 6:] = ((joints <= lower + tol) & (g > 0)) | ((joints >= upper - tol) & (g < 0))
-        return mask.reshape(-1)
+        """Variables held at a joint bound by the gradient (active set), as a (T m,) mask: at
+        the bound (:meth:`step_bounds` within 1e-12) with the gradient pointing out of the box."""
+        low, high = self.step_bounds(x)
+        tol = 1e-12
+        return ((low >= -tol) & (grad > 0)) | ((high <= tol) & (grad < 0))
 
 
 #: Terms that couple frames (left out of the frame-wise iterations).
