@@ -7,7 +7,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from pipeline.config import build, compose
-from pipeline.retarget.banded import BlockBanded
+from pipeline.retarget.banded import BLOCKED_HALF_BANDWIDTH, BlockBanded
 from pipeline.retarget.levenberg_marquardt import Linearization
 from pipeline.retarget.physink import Problem, SolverSettings, Weights, solve
 from pipeline.retarget.trajectory import RobotTrajectory
@@ -401,7 +401,8 @@ def test_the_assembled_band_solves_as_the_dense_system(request, robot):
     """PhySINK's own Gauss-Newton system, every term on and every hinge active (joints faster
     than their limits, soles below the ground): the terms declare every coupling they add, so
     the band LAPACK factorises holds all of ``H`` and its solve equals the dense one. A term
-    that wrote a coupling without declaring it would be left out of the band, not of ``dense``."""
+    that wrote a coupling without declaring it would be left out of the band, not of ``dense``.
+    Both bands are narrower than LAPACK's blocked one and stored that wide (zero rows below)."""
     rt = request.getfixturevalue(robot)
     targets, x0 = _standing(rt)
     x = _perturbed(x0, np.random.default_rng(11), 0.05)
@@ -412,6 +413,8 @@ def test_the_assembled_band_solves_as_the_dense_system(request, robot):
     system = problem.linearize(x).system
     m = problem.vars_per_frame
     assert system.half_bandwidth() == 2 * m + 2  # the root rotation's stencil reaches 2 beyond 2 m
+    # both robots' bands (56 and 60) are stored and factorised as wide as LAPACK's blocked code
+    assert system.band().shape == (BLOCKED_HALF_BANDWIDTH + 1, system.frames * m)
     dense = system.dense()
     assert np.abs(dense[:m, 2 * m:3 * m]).max() > 0 and np.abs(dense[:m, m:2 * m]).max() > 0
     rng = np.random.default_rng(12)

@@ -9,6 +9,8 @@ quality on this machine; they are never part of the tests.
   rollouts per second (:mod:`pipeline.bench.sim`);
 * ``scale``: the data stages on 100 hours of synthetic motion with 1 and 2 workers, peak memory,
   and the projection for the PHUMA dataset on 64 cores (:mod:`pipeline.bench.scale`);
+* ``banded``: the banded Cholesky solve at its own width and widened to LAPACK's blocked one
+  (:mod:`pipeline.bench.banded`);
 * ``profile``: one PhySINK Levenberg-Marquardt iteration's time by part (Pinocchio, banded
   Cholesky, terms, assembly, loop) (:mod:`pipeline.bench.profile`);
 * ``dialect``: the CMU samples re-exported into another BVH dialect and read back through its
@@ -28,10 +30,10 @@ import json
 import os
 import sys
 
-from pipeline.bench import compare, curation, dialect, floating, parquet, profile, retarget, scale, sim
+from pipeline.bench import banded, compare, curation, dialect, floating, parquet, profile, retarget, scale, sim
 
 BENCHMARKS = {"curation": curation, "retarget": retarget, "sim": sim, "scale": scale, "dialect": dialect,
-              "profile": profile, "floating": floating, "parquet": parquet, "compare": compare}
+              "profile": profile, "banded": banded, "floating": floating, "parquet": parquet, "compare": compare}
 
 
 def main(argv: list[str]) -> None:

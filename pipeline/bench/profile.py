@@ -4,7 +4,7 @@ PhySINK (every term) on the kept chunks of the shared samples for one robot, eac
 once under :mod:`cProfile`, one thread, with the Hydra overrides given (as ``retarget``'s, e.g.
 ``retarget.solver.pin_bounds=true``). The profile's own time is grouped by the code that
 runs (:data:`GROUPS`): Pinocchio (its calls and the array code around them), the linear solves
-(the banded Cholesky through ``scipy.linalg``, the frame-wise batched solves), the objective
+(the banded Cholesky, LAPACK's ``dpbsv``, the frame-wise batched solves), the objective
 terms (residuals and Jacobian blocks), the assembly of the banded normal equations, the
 Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the iterations
 (targets, metrics). numpy's time goes to the group of the code that called it.
@@ -42,6 +42,8 @@ GROUPS = (
     ("linear_solves", "scipy/linalg", ""),
     ("linear_solves", "numpy/linalg/_linalg.py", "solve"),
     ("linear_solves", "numpy/linalg/_linalg.py", "cholesky"),
+    # LAPACK's dpbsv (an f2py routine, unseen by cProfile) runs in BlockBanded.solve's own time
+    ("linear_solves", "pipeline/retarget/banded.py", "solve"),
     ("terms", "pipeline/retarget/terms.py", ""),
     ("assembly", "pipeline/retarget/normal_equations.py", ""),
     ("assembly", "pipeline/retarget/banded.py", ""),

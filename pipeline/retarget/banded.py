@@ -3,21 +3,38 @@
 Variables are frame-major: frame ``t`` owns ``x[t*m:(t+1)*m]``. A residual that touches frames
 ``t .. t+k`` couples blocks at most ``k`` apart, so ``H = J^T W J`` is block-banded.
 :class:`BlockBanded` accumulates its upper blocks ``H[t, t+d]`` for ``d = 0..bandwidth`` and
-solves with LAPACK's banded Cholesky (``scipy.linalg.solveh_banded``), never forming the dense
+solves with LAPACK's banded Cholesky (``dpbsv``), never forming the dense
 ``(T m) x (T m)`` matrix. The band is as wide as the couplings need
 (:meth:`BlockBanded.half_bandwidth`): whoever adds to a block diagonal ``d >= 1`` declares how far
 from the blocks' diagonal its entries reach (:meth:`BlockBanded.couple`; the adders here do it
 themselves), so the band's shape is known without scanning the values, and it is the same at
 every iterate. PhySINK's only couplings two frames apart are per-variable stencils and the root
 rotation, so its band is ``2 m + 2`` wide instead of ``3 m - 1``, and the Cholesky (cost ~
-``n u^2``) runs twice as fast. The blocks are copied into LAPACK's band storage through strided views (one per block row
-and block diagonal), not element by element.
+``n u^2``) runs twice as fast. The blocks are copied into LAPACK's band storage through strided
+views (one per block row and block diagonal), not element by element. A band a little narrower
+than the one LAPACK factorises in blocks is stored that wide (:func:`storage_bandwidth`).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import solveh_banded
+from scipy.linalg.lapack import dpbsv
+
+#: The narrowest half-bandwidth LAPACK's banded Cholesky (``dpbtrf``) factorises in blocks: the
+#: reference ``ilaenv`` gives it block size 1 for ``kd <= 64`` (one column at a time, level-2 BLAS)
+#: and 32 above (level-3 BLAS on 32 x 32 blocks), which runs faster per entry.
+BLOCKED_HALF_BANDWIDTH = 65
+
+#: Bands from this half-bandwidth up to :data:`BLOCKED_HALF_BANDWIDTH` are stored (zero rows
+#: below the band) and factorised as :data:`BLOCKED_HALF_BANDWIDTH` wide, which is faster than their own
+#: width column by column: ``python -m pipeline.bench banded`` times both (the G1's PhySINK band
+#: is 60 wide, the H1-2's 56).
+WIDEN_FROM = 52
+
+
+def storage_bandwidth(half_bandwidth: int) -> int:
+    """The half-bandwidth a band of ``half_bandwidth`` is stored and factorised with."""
+    return BLOCKED_HALF_BANDWIDTH if WIDEN_FROM <= half_bandwidth < BLOCKED_HALF_BANDWIDTH else half_bandwidth
 
 
 class BlockBanded:
@@ -61,13 +78,15 @@ class BlockBanded:
         return max(coupled)
 
     def band(self) -> np.ndarray:
-        """LAPACK upper band storage ``ab[u + i - j, j] = H[i, j]`` with ``u`` =
-        :meth:`half_bandwidth`, in Fortran order as LAPACK reads it. A block diagonal that fits
-        the band whole is one strided copy; one that does not is copied by the diagonals its reach
-        covers (the rest of it is zero: that is what :meth:`couple` declares)."""
+        """LAPACK lower band storage ``ab[i - j, j] = H[i, j]`` (``j <= i <= j + U``) with ``U`` =
+        :func:`storage_bandwidth` of :meth:`half_bandwidth`, in Fortran order as LAPACK reads it.
+        Entry ``(a, b)`` of block ``H[t, t+d]`` is ``H[(t+d) m + b, t m + a]``: row ``d m + b - a``
+        of column ``t m + a``. A block diagonal that fits the band whole is one strided copy; one
+        that does not is copied by the diagonals its reach covers (the rest of it is zero: that is
+        what :meth:`couple` declares)."""
         m, frames = self.m, self.frames
         n = frames * m
-        u = self.half_bandwidth()
+        u = storage_bandwidth(self.half_bandwidth())
         ab = np.zeros((u + 1, n), order="F")  # element (r, j) at element j (u + 1) + r of its buffer
         item = ab.itemsize
         column = m * (u + 1) * item  # one frame further along the band
@@ -81,28 +100,30 @@ class BlockBanded:
             count = frames - d
             if count <= 0 or self.reach[d] < 0:
                 continue
-            # entry (t, a, b) of block diagonal d: row u - d m + a - b of column (t + d) m + b
-            base = d * m * (u + 1) + u - d * m
-            if d == 0:  # the upper triangle only: below the diagonal is outside the band
+            # entry (t, a, b) of block diagonal d: element t m (u + 1) + a u + d m + b
+            if d == 0:  # the upper triangle of the block only (b >= a): the rest is its transpose
                 for a in range(m):
-                    view(base + a * (u + 1), (count, m - a), (column, u * item))[...] = self.blocks[0, :, a, a:]
+                    view(a * (u + 1), (count, m - a), (column, item))[...] = self.blocks[0, :, a, a:]
             elif u >= (d + 1) * m - 1:
-                view(base, (count, m, m), (column, item, u * item))[...] = self.blocks[d, :count]
+                view(d * m, (count, m, m), (column, u * item, item))[...] = self.blocks[d, :count]
             else:
                 reach = int(self.reach[d])
                 for k in range(-reach, reach + 1):  # entries (t, a, a + k)
                     first = max(0, -k)
-                    length = m - abs(k)
-                    view(base + (first + k) * (u + 1) - k, (count, length), (column, (u + 1) * item))[...] = \
+                    view(first * (u + 1) + d * m + k, (count, m - abs(k)), (column, (u + 1) * item))[...] = \
                         np.diagonal(self.blocks[d, :count], offset=k, axis1=1, axis2=2)
         return ab
 
     def solve(self, rhs: np.ndarray, damping: np.ndarray, band: np.ndarray | None = None) -> np.ndarray:
         """Solve ``(H + diag(damping)) x = rhs`` (vectors of length T m); ``band`` is
-        :meth:`band` when the caller already has it (it is not modified)."""
+        :meth:`band` when the caller already has it (it is not modified). Raises
+        ``numpy.linalg.LinAlgError`` when the damped matrix is not positive definite."""
         ab = (self.band() if band is None else band).copy(order="F")
-        ab[-1] += damping
-        return solveh_banded(ab, rhs, overwrite_ab=True, check_finite=False)
+        ab[0] += damping
+        _, x, info = dpbsv(ab, rhs, lower=1, overwrite_ab=1)
+        if info > 0:
+            raise np.linalg.LinAlgError(f"the banded system is not positive definite (leading minor {info})")
+        return x
 
     def dense(self) -> np.ndarray:
         """The full matrix (for tests only)."""
