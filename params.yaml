@@ -408,7 +408,7 @@ retarget:
     contact_iterations: 2
     contact_slack_m: 0.0075
     contact_boost: 30.0
-    pin_bounds: false
+    pin_bounds: null
   ik:
     posture_cost: 0.01
     iterations: 4
@@ -613,6 +613,7 @@ robots:
     mjcf: ../shared/robots/h1_2/custom.xml
     limit_factor: 0.98
     default_root_height: 1.02
+    pin_bounds: true
     velocity_limits:
       default: 31.4
       left_hip_yaw_joint: 23.0

@@ -297,6 +297,21 @@ def test_pinned_bounds_give_steps_the_model_predicts(g1, standing):
     assert pinned_cost < 0.9 * clipped_cost
 
 
+def test_each_robot_decides_pin_bounds_unless_the_solver_setting_does(g1, h1_2):
+    """``retarget.solver.pin_bounds`` is null by default: each robot's own ``pin_bounds``
+    decides (the H1-2's config pins, the G1's clips), and the Levenberg-Marquardt settings the
+    problem runs with carry it; a true or false given for the solver decides for every robot."""
+    assert g1.config.solver.pin_bounds is None
+    for rt, own in ((g1, False), (h1_2, True)):
+        targets, _ = _standing(rt)
+        assert rt.robot.config.pin_bounds is own
+        assert rt.problem("physink", targets).settings.lm().pin_bounds is own
+        for given in (False, True):
+            settings = dataclasses.replace(rt.config.solver, pin_bounds=given)
+            problem = Problem(rt.robot, rt.kin, targets, rt.config.weights("physink"), settings)
+            assert problem.settings.lm().pin_bounds is given
+
+
 def test_joints_that_move_no_point_are_left_out_of_the_solve_exactly(g1, h1_2):
     """The H1-2's elbow rolls, wrist pitches and yaws move no robot point (its wrist points sit
     at the wrist pitch origins, on the elbow roll axes) and the 29-DoF G1's wrists none: they are

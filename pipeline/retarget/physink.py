@@ -37,7 +37,7 @@ from __future__ import annotations
 import copy
 import functools
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -81,7 +81,8 @@ class SolverSettings:
     the planted contact labels). ``contact_rounds``, ``contact_iterations``,
     ``contact_slack_m`` and ``contact_boost``: :func:`enforce_contacts`. ``pin_bounds``: steps
     that cross a joint bound are solved again with those joints pinned at it (the module's
-    docstring)."""
+    docstring); ``None``: as the robot's config says (``RobotConfig.pin_bounds``, which
+    :class:`Problem` reads)."""
 
     max_iterations: int = 8
     frame_iterations: int = 2
@@ -100,12 +101,12 @@ class SolverSettings:
     contact_iterations: int = 2
     contact_slack_m: float = 0.0075
     contact_boost: float = 30.0
-    pin_bounds: bool = False
+    pin_bounds: bool | None = None
 
     def lm(self) -> LmSettings:
         return LmSettings(damping=self.damping, max_retries=self.max_retries, backtracks=self.backtracks,
                           max_step=self.max_step, tolerance=self.tolerance, predict_ratio=self.predict_ratio,
-                          pin_bounds=self.pin_bounds)
+                          pin_bounds=bool(self.pin_bounds))
 
 
 @dataclass(frozen=True)
@@ -134,7 +135,10 @@ class Problem:
     def __init__(self, robot: RobotModel, kin: Kinematics, targets: Targets, weights: Weights,
                  settings: SolverSettings, free_joints: np.ndarray | None = None) -> None:
         """``free_joints``: indices of the joints solved for (default: those that move a point,
-        ``RobotModel.point_moves``; any other set must include them)."""
+        ``RobotModel.point_moves``; any other set must include them). ``settings.pin_bounds``
+        ``None`` becomes the robot's ``pin_bounds``."""
+        if settings.pin_bounds is None:
+            settings = replace(settings, pin_bounds=robot.config.pin_bounds)
         self.robot, self.kin, self.targets = robot, kin, targets
         self.weights, self.settings = weights, settings
         self.frames = targets.num_frames
