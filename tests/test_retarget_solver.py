@@ -7,6 +7,7 @@ import pytest
 from omegaconf import OmegaConf
 
 from pipeline.config import build, compose
+from pipeline.retarget import banded
 from pipeline.retarget.banded import BLOCKED_HALF_BANDWIDTH, BlockBanded
 from pipeline.retarget.levenberg_marquardt import Linearization
 from pipeline.retarget.physink import Problem, SolverSettings, Weights, solve
@@ -299,8 +300,9 @@ def test_pinned_bounds_give_steps_the_model_predicts(g1, standing):
 
 def test_each_robot_decides_pin_bounds_unless_the_solver_setting_does(g1, h1_2):
     """``retarget.solver.pin_bounds`` is null by default: each robot's own ``pin_bounds``
-    decides (the H1-2's config pins, the G1's clips), and the Levenberg-Marquardt settings the
-    problem runs with carry it; a true or false given for the solver decides for every robot."""
+    decides (the H1-2's config pins, the G1's clips) in the methods with the joint box, and the
+    Levenberg-Marquardt settings the problem runs with carry it; a true or false given for the
+    solver decides for every robot. Unresolved settings give no Levenberg-Marquardt settings."""
     assert g1.config.solver.pin_bounds is None
     for rt, own in ((g1, False), (h1_2, True)):
         targets, _ = _standing(rt)
@@ -310,6 +312,9 @@ def test_each_robot_decides_pin_bounds_unless_the_solver_setting_does(g1, h1_2):
             settings = dataclasses.replace(rt.config.solver, pin_bounds=given)
             problem = Problem(rt.robot, rt.kin, targets, rt.config.weights("physink"), settings)
             assert problem.settings.lm().pin_bounds is given
+        assert rt.problem("sink", targets).settings.lm().pin_bounds is False  # no joint box: nothing to pin
+    with pytest.raises(ValueError, match="resolves it"):
+        g1.config.solver.lm()
 
 
 def test_joints_that_move_no_point_are_left_out_of_the_solve_exactly(g1, h1_2):
@@ -374,10 +379,12 @@ def test_speed_projection_is_exact_and_stays_in_the_box():
     assert np.array_equal(limit_speeds(calm, limit), calm)  # feasible input is untouched
 
 
-def test_the_band_is_as_wide_as_the_couplings():
+def test_the_band_is_as_wide_as_the_couplings(monkeypatch):
     """Couplings two frames apart that are diagonal (stencils) or near it (a 2 x 2 block) give a
     band of 2 m + 1, not 3 m - 1; the solve still equals the dense one. The adders declare the
-    reach themselves, and the band follows the declarations, not the values."""
+    reach themselves, and the band follows the declarations, not the values. Stored wider (as a
+    band just under LAPACK's blocked width is) it solves the same, and a damped matrix that is
+    not positive definite is refused."""
     rng = np.random.default_rng(1)
     frames, m = 9, 5
     system = BlockBanded(frames, m, bandwidth=2)
@@ -408,7 +415,15 @@ def test_the_band_is_as_wide_as_the_couplings():
     assert np.allclose(system.dense(), dense)
     assert system.band().shape == (2 * m + 2, frames * m)
     rhs, damping = rng.normal(size=frames * m), np.full(frames * m, 0.5)
-    assert np.allclose(system.solve(rhs, damping), np.linalg.solve(dense + np.diag(damping), rhs))
+    expected = np.linalg.solve(dense + np.diag(damping), rhs)
+    assert np.allclose(system.solve(rhs, damping), expected)
+    # stored wider than it is (zero rows below the band), as a band near LAPACK's blocked width
+    monkeypatch.setattr(banded, "WIDEN_FROM", 0)
+    monkeypatch.setattr(banded, "BLOCKED_HALF_BANDWIDTH", 3 * m)
+    assert system.band().shape == (3 * m + 1, frames * m)
+    assert np.allclose(system.solve(rhs, damping), expected)
+    with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
+        system.solve(rhs, np.full(frames * m, -1e3))
 
 
 @pytest.mark.parametrize("robot", ["g1", "h1_2"])

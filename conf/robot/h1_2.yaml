@@ -4,7 +4,7 @@ name: h1_2
 mjcf: ${catalog.datasets.robot_h1_2.path}     # or: robot_description: h1_2_mj_description
 limit_factor: 0.98
 default_root_height: 1.02
-pin_bounds: true                              # PhySINK pins joints at bounds (narrow ankle-roll and hip-yaw ranges)
+pin_bounds: true                              # the solver pins joints at their bounds (narrow ankle-roll and hip-yaw ranges)
 velocity_limits:                              # rad/s
   default: 31.4
   left_hip_yaw_joint: 23.0

@@ -28,7 +28,8 @@ BLOCKED_HALF_BANDWIDTH = 65
 #: Bands from this half-bandwidth up to :data:`BLOCKED_HALF_BANDWIDTH` are stored (zero rows
 #: below the band) and factorised as :data:`BLOCKED_HALF_BANDWIDTH` wide, which is faster than their own
 #: width column by column: ``python -m pipeline.bench banded`` times both (the G1's PhySINK band
-#: is 60 wide, the H1-2's 56).
+#: is 60 wide, the H1-2's 56). Measured with OpenBLAS, whose ``dpbtrf`` and ``ilaenv`` are
+#: reference LAPACK's; a LAPACK that blocks differently (MKL) may gain nothing: the benchmark says.
 WIDEN_FROM = 52
 
 
@@ -121,6 +122,8 @@ class BlockBanded:
         ab = (self.band() if band is None else band).copy(order="F")
         ab[0] += damping
         _, x, info = dpbsv(ab, rhs, lower=1, overwrite_ab=1)
+        if info < 0:
+            raise ValueError(f"dpbsv: argument {-info} is illegal (a right-hand side of {rhs.shape} for {ab.shape[1]} unknowns?)")
         if info > 0:
             raise np.linalg.LinAlgError(f"the banded system is not positive definite (leading minor {info})")
         return x

@@ -104,9 +104,11 @@ class SolverSettings:
     pin_bounds: bool | None = None
 
     def lm(self) -> LmSettings:
+        if self.pin_bounds is None:
+            raise ValueError("solver.pin_bounds is None: a Problem resolves it from its robot's config first")
         return LmSettings(damping=self.damping, max_retries=self.max_retries, backtracks=self.backtracks,
                           max_step=self.max_step, tolerance=self.tolerance, predict_ratio=self.predict_ratio,
-                          pin_bounds=bool(self.pin_bounds))
+                          pin_bounds=self.pin_bounds)
 
 
 @dataclass(frozen=True)
@@ -136,9 +138,10 @@ class Problem:
                  settings: SolverSettings, free_joints: np.ndarray | None = None) -> None:
         """``free_joints``: indices of the joints solved for (default: those that move a point,
         ``RobotModel.point_moves``; any other set must include them). ``settings.pin_bounds``
-        ``None`` becomes the robot's ``pin_bounds``."""
-        if settings.pin_bounds is None:
-            settings = replace(settings, pin_bounds=robot.config.pin_bounds)
+        ``None`` becomes the robot's ``pin_bounds`` where ``weights.limits`` is on (and
+        ``False`` where it is off: no box, nothing to pin)."""
+        if settings.pin_bounds is None:  # without the joint box there is nothing to pin
+            settings = replace(settings, pin_bounds=robot.config.pin_bounds and weights.limits)
         self.robot, self.kin, self.targets = robot, kin, targets
         self.weights, self.settings = weights, settings
         self.frames = targets.num_frames

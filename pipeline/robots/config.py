@@ -60,7 +60,7 @@ class RobotConfig:
     t_pose: dict[str, float] = field(default_factory=dict)
     orientations: dict[str, str] = field(default_factory=dict)  # SMPL joint: the link its rotation is compared with
     actuation: ActuationConfig | None = None
-    # PhySINK pins joints at their bounds instead of clipping them (retarget.solver.pin_bounds,
-    # which decides for every robot when it is not null): for robots whose narrow joint ranges
-    # steps often cross
+    # the solver pins joints at their bounds instead of clipping them, in every method with the
+    # joint box (retarget.solver.pin_bounds decides for every robot when it is not null): for
+    # robots whose narrow joint ranges the steps often cross
     pin_bounds: bool = False
