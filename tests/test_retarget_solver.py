@@ -476,8 +476,8 @@ class _Rosenbrock:
     def apply(self, x, step):
         return x + step
 
-    def fixed_mask(self, x, grad):
-        return np.zeros(2, dtype=bool)
+    def step_bounds(self, x):
+        return np.full(2, -np.inf), np.full(2, np.inf)
 
 
 class _Linear(_Rosenbrock):
@@ -507,10 +507,11 @@ def test_gain_ratio_is_one_where_the_model_is_exact():
 
 
 class _LinearWithABound(_Linear):
-    """Linear residuals with the second variable held by a bound (active set)."""
+    """Linear residuals with the second variable on its upper bound, where its gradient at the
+    test's start (3, -1) is negative: held there (active set)."""
 
-    def fixed_mask(self, x, grad):
-        return np.array([False, True])
+    def step_bounds(self, x):
+        return np.full(2, -np.inf), np.array([np.inf, 0.0])
 
 
 @pytest.mark.parametrize("problem", [_Linear(), _LinearWithABound()], ids=["free", "held"])

@@ -3,8 +3,9 @@ variable and an active set for box bounds.
 
 The loop knows nothing of robots: a :class:`LeastSquares` problem linearises at an iterate
 (cost, banded Gauss-Newton matrix, gradient, and the reweighting it holds fixed while steps are
-tried), evaluates the cost of a candidate, applies a step (projected onto its bounds), names
-the variables a bound holds and says how far each variable may move before it meets its bound.
+tried), evaluates the cost of a candidate, applies a step (projected onto its bounds) and says
+how far each variable may move before it meets its bound; the loop derives from that the
+variables a bound holds (:func:`held_at_bounds`, the active set).
 With ``pin_bounds``, a step that would carry variables past their bounds is solved again with
 them pinned at the bounds (:func:`bounded_solve`), so the other variables make up for them and
 the model's predicted decrease is that of the step taken (unless the second solve carries
@@ -56,8 +57,6 @@ class LeastSquares(Protocol):
 
     def select(self, x: Any, candidate: Any, frames: np.ndarray) -> Any: ...
 
-    def fixed_mask(self, x: Any, grad: np.ndarray) -> np.ndarray: ...
-
     def step_bounds(self, x: Any) -> tuple[np.ndarray, np.ndarray]: ...
 
 
@@ -95,9 +94,20 @@ class SolveInfo:
 #: ``H / PIN`` (1e-6 of a step or less at the Gauss-Newton matrices' scale, about 1e6).
 PIN = 1e12
 
+#: How near a bound a variable counts as on it, for the active set (the variables' units: m, rad).
+AT_BOUND = 1e-12
+
 #: How far a solved step may pass a bound before the variable is pinned (the variables' units:
 #: m, rad; the problem's ``apply`` clips what is left).
 BOUND_SLACK = 1e-9
+
+
+def held_at_bounds(bounds: tuple[np.ndarray, np.ndarray], grad: np.ndarray) -> np.ndarray:
+    """The active set, a mask like ``grad``: the variables on a bound (room ``bounds`` =
+    ``(low, high)`` within :data:`AT_BOUND`) whose gradient points out of the box, so that a
+    descent step would leave it; they are fixed for the step."""
+    low, high = bounds
+    return ((low >= -AT_BOUND) & (grad > 0)) | ((high <= AT_BOUND) & (grad < 0))
 
 
 def bounded_solve(solve: Callable[[np.ndarray, np.ndarray], np.ndarray], rhs: np.ndarray, damping: np.ndarray,
@@ -133,8 +143,9 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
     tenfold and the step is solved anew."""
     lin = problem.linearize(x, temporal)
     cost, system, grad, reweighting = lin.cost, lin.system, lin.grad, lin.reweighting
-    fixed = problem.fixed_mask(x, grad)
-    bounds = problem.step_bounds(x) if settings.pin_bounds else None
+    room = problem.step_bounds(x)
+    fixed = held_at_bounds(room, grad)
+    bounds = room if settings.pin_bounds else None
     diag = system.diagonal()
     band = system.band()
     descent = np.where(fixed, 0.0, -grad)
@@ -200,10 +211,10 @@ def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSetti
     for _ in range(iterations):
         lin = problem.linearize(x, False)
         cost, grad, reweighting, costs = lin.cost, lin.grad, lin.reweighting, lin.frame_costs
-        fixed = problem.fixed_mask(x, grad).reshape(frames, m)
+        low, high = problem.step_bounds(x)
+        fixed = held_at_bounds((low, high), grad).reshape(frames, m)
         bounds = None
         if settings.pin_bounds:  # a stopped frame's step is dropped: nothing to pin there
-            low, high = problem.step_bounds(x)
             bounds = (np.where(active[:, None], low.reshape(frames, m), -np.inf),
                       np.where(active[:, None], high.reshape(frames, m), np.inf))
         blocks = lin.system.blocks[0]

@@ -249,7 +249,9 @@ class Problem:
 
     def step_bounds(self, x: RobotTrajectory) -> tuple[np.ndarray, np.ndarray]:
         """How far each variable may move from ``x`` (lower and upper, (T m,) each, rad for the
-        joints): to the joint box with ``limits`` on, unbounded otherwise and for the root."""
+        joints): to the joint box with ``limits`` on, unbounded otherwise and for the root. The
+        Levenberg-Marquardt loop fixes the variables on a bound whose gradient points out
+        (:func:`~pipeline.retarget.levenberg_marquardt.held_at_bounds`)."""
         low = np.full((self.frames, self.vars_per_frame), -np.inf)
         high = np.full((self.frames, self.vars_per_frame), np.inf)
         if self.weights.limits:
@@ -257,13 +259,6 @@ class Problem:
             low[:, 6:] = self.free(self.robot.lower) - joints
             high[:, 6:] = self.free(self.robot.upper) - joints
         return low.reshape(-1), high.reshape(-1)
-
-    def fixed_mask(self, x: RobotTrajectory, grad: np.ndarray) -> np.ndarray:
-        """Variables held at a joint bound by the gradient (active set), as a (T m,) mask: at
-        the bound (:meth:`step_bounds` within 1e-12) with the gradient pointing out of the box."""
-        low, high = self.step_bounds(x)
-        tol = 1e-12
-        return ((low >= -tol) & (grad > 0)) | ((high <= tol) & (grad < 0))
 
 
 #: Terms that couple frames (left out of the frame-wise iterations).
