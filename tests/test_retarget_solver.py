@@ -193,7 +193,7 @@ def test_banded_solve_equals_dense():
             system.blocks[d, t] = dense[t * 4:(t + 1) * 4, (t + d) * 4:(t + d + 1) * 4]
     assert np.allclose(system.dense(), dense)
     rhs, damping = rng.normal(size=28), np.full(28, 0.1)
-    assert np.allclose(system.solve(rhs, damping), np.linalg.solve(dense + np.diag(damping), rhs))
+    assert np.allclose(system.factor(damping).solve(rhs), np.linalg.solve(dense + np.diag(damping), rhs))
 
 
 def _solve(g1, targets, weights, start, **settings):
@@ -280,7 +280,7 @@ def test_joint_limits_hold_exactly(g1, standing):
 
 def test_pinned_bounds_give_steps_the_model_predicts(g1, standing):
     """On the same targets beyond the limits, PhySINK with ``pin_bounds`` (a step that crosses
-    a joint bound solved again with the joint pinned there) stays in the box as exactly, and
+    a joint bound moved to the minimiser with the joint fixed there) stays in the box as exactly, and
     its steps are the ones its Gauss-Newton model priced: far fewer are rejected than when
     the crossing joints are clipped (46 clipped, 0 pinned at this commit), and it ends at a
     lower cost under the same iteration cap."""
@@ -416,14 +416,63 @@ def test_the_band_is_as_wide_as_the_couplings(monkeypatch):
     assert system.band().shape == (2 * m + 2, frames * m)
     rhs, damping = rng.normal(size=frames * m), np.full(frames * m, 0.5)
     expected = np.linalg.solve(dense + np.diag(damping), rhs)
-    assert np.allclose(system.solve(rhs, damping), expected)
+    assert np.allclose(system.factor(damping).solve(rhs), expected)
     # stored wider than it is (zero rows below the band), as a band near LAPACK's blocked width
     monkeypatch.setattr(banded, "WIDEN_FROM", 0)
     monkeypatch.setattr(banded, "BLOCKED_HALF_BANDWIDTH", 3 * m)
     assert system.band().shape == (3 * m + 1, frames * m)
-    assert np.allclose(system.solve(rhs, damping), expected)
+    assert np.allclose(system.factor(damping).solve(rhs), expected)
     with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
-        system.solve(rhs, np.full(frames * m, -1e3))
+        system.factor(np.full(frames * m, -1e3))
+
+
+@pytest.mark.parametrize("on_factor", [True, False], ids=["on_the_factor", "eliminated"])
+def test_fixing_variables_gives_the_constrained_minimiser(monkeypatch, on_factor):
+    """A banded step with some variables fixed at given values is the damped model's
+    minimiser over the others (the dense system solved with those columns moved to the
+    right-hand side), on the factor it has or eliminated and factorised anew, and ``A s = rhs
+    + mu`` with ``mu`` zero off the fixed variables; the frame-wise systems' fix is the same
+    frame by frame."""
+    from pipeline.retarget import banded_cholesky
+    from pipeline.retarget.levenberg_marquardt import FrameSystems
+
+    rng = np.random.default_rng(3)
+    frames, m = 8, 5
+    system = BlockBanded(frames, m, bandwidth=1)
+    jac = rng.normal(size=(frames * m + 6, frames * m))
+    jac[np.abs(np.subtract.outer(np.arange(len(jac)) // m, np.arange(frames * m) // m)) > 0] = 0.0
+    jac[:frames * m] += np.eye(frames * m, k=m)  # couples neighbouring frames
+    dense = jac.T @ jac
+    system.couple(1, m - 1)
+    for d in range(2):
+        for t in range(frames - d):
+            system.blocks[d, t] = dense[t * m:(t + 1) * m, (t + d) * m:(t + d + 1) * m]
+    assert np.allclose(system.dense(), dense)
+    damping = np.full(frames * m, 0.3)
+    matrix = dense + np.diag(damping)
+    rhs, values = rng.normal(size=frames * m), rng.normal(size=frames * m)
+    fixed = np.zeros(frames * m, dtype=bool)
+    fixed[[2, 3, 11, 24, 39]] = True
+    monkeypatch.setattr(banded_cholesky, "FIX_ON_FACTOR", 5 if on_factor else 4)
+    cholesky = system.factor(damping)
+    step, mu = cholesky.fix(rhs, cholesky.solve(rhs), fixed, values)
+    free = ~fixed
+    expected = np.where(fixed, values, 0.0)
+    expected[free] = np.linalg.solve(matrix[np.ix_(free, free)], rhs[free] - matrix[np.ix_(free, fixed)] @ values[fixed])
+    assert step == pytest.approx(expected, rel=1e-9, abs=1e-12)
+    assert np.all(mu[free] == 0.0) and matrix @ step == pytest.approx(rhs + mu, rel=1e-9, abs=1e-9)
+    blocks = np.array([dense[t * m:(t + 1) * m, t * m:(t + 1) * m] + 0.3 * np.eye(m) for t in range(frames)])
+    frame_systems = FrameSystems(blocks)
+    frame_rhs, frame_values = rhs.reshape(frames, m), values.reshape(frames, m)
+    frame_step, frame_mu = frame_systems.fix(frame_rhs, frame_systems.solve(frame_rhs), fixed.reshape(frames, m),
+                                             frame_values)
+    for t, free_t in enumerate(free.reshape(frames, m)):
+        fixed_t = ~free_t
+        want = np.where(fixed_t, frame_values[t], 0.0)
+        want[free_t] = np.linalg.solve(blocks[t][np.ix_(free_t, free_t)],
+                                       frame_rhs[t][free_t] - blocks[t][np.ix_(free_t, fixed_t)] @ frame_values[t][fixed_t])
+        assert frame_step[t] == pytest.approx(want, rel=1e-9, abs=1e-12)
+        assert blocks[t] @ frame_step[t] == pytest.approx(frame_rhs[t] + frame_mu[t], rel=1e-9, abs=1e-9)
 
 
 @pytest.mark.parametrize("robot", ["g1", "h1_2"])
@@ -450,7 +499,7 @@ def test_the_assembled_band_solves_as_the_dense_system(request, robot):
     rng = np.random.default_rng(12)
     rhs, damping = rng.normal(size=len(dense)), 1e-3 * (np.diag(dense) + 1e-6)
     expected = np.linalg.solve(dense + np.diag(damping), rhs)
-    assert np.allclose(system.solve(rhs, damping), expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())
+    assert np.allclose(system.factor(damping).solve(rhs), expected, rtol=1e-7, atol=1e-9 * np.abs(expected).max())
 
 
 class _Rosenbrock:
@@ -501,8 +550,8 @@ def test_gain_ratio_is_one_where_the_model_is_exact():
     from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, _step
 
     for damping in (1e-6, 1e-2, 1.0):
-        _, cost, new_cost, lam, ratio = _step(_Linear(), np.array([3.0, -1.0]), damping,
-                                              LmSettings(max_step=100.0), True, SolveInfo())
+        _, cost, new_cost, lam, ratio, _ = _step(_Linear(), np.array([3.0, -1.0]), damping,
+                                                 LmSettings(max_step=100.0), True, SolveInfo())
         assert new_cost < cost and lam == damping and ratio == pytest.approx(1.0, abs=1e-9)
 
 
@@ -526,7 +575,7 @@ def test_the_predicted_decrease_is_the_model_s_without_a_product_with_h(problem,
     x = np.array([3.0, -1.0])
     full, *_ = _step(problem, x, 1e-2, LmSettings(max_step=100.0), True, SolveInfo())
     max_step = 100.0 if shortened == 1.0 else shortened * np.abs(full - x).max()
-    candidate, cost, new_cost, _, ratio = _step(problem, x, 1e-2, LmSettings(max_step=max_step), True, SolveInfo())
+    candidate, cost, new_cost, _, ratio, _ = _step(problem, x, 1e-2, LmSettings(max_step=max_step), True, SolveInfo())
     step = candidate - x
     assert np.abs(step).max() == pytest.approx(min(max_step, np.abs(full - x).max()), rel=1e-12)
     if isinstance(problem, _LinearWithABound):
@@ -550,7 +599,7 @@ class _LinearInABox(_Linear):
         return self.lower - x, self.upper - x
 
 
-def test_a_step_that_crosses_a_bound_is_solved_again_with_the_variable_pinned():
+def test_a_step_that_crosses_a_bound_is_the_minimiser_with_the_variable_fixed_there():
     """From (3, -1) the damped Gauss-Newton step of the boxed linear problem carries the second
     variable to about +0.65, past its bound -0.9. With ``pin_bounds`` the step puts it on the
     bound and the first variable at the minimiser of the damped model given that (the dense
@@ -568,13 +617,52 @@ def test_a_step_that_crosses_a_bound_is_solved_again_with_the_variable_pinned():
     pinned = problem.upper[1] - x[1]
     first = (-grad[0] - damped[0, 1] * pinned) / damped[0, 0]
     settings = LmSettings(max_step=100.0, pin_bounds=True)
-    candidate, cost, new_cost, _, ratio = _step(problem, x, lam, settings, True, SolveInfo())
+    candidate, cost, new_cost, _, ratio, held = _step(problem, x, lam, settings, True, SolveInfo())
     assert candidate == pytest.approx(x + np.array([first, pinned]), rel=1e-9)
-    assert new_cost < cost and ratio == pytest.approx(1.0, abs=1e-6)  # pinned to about H / PIN
-    clipped, *_, clipped_ratio = _step(problem, x, lam, dataclasses.replace(settings, pin_bounds=False), True,
-                                       SolveInfo())
+    assert new_cost < cost and ratio == pytest.approx(1.0, abs=1e-9)  # fixed exactly
+    # the model's gradient at the step points out of the box there: the next step holds it
+    assert held.tolist() == [False, True]
+    clipped, *_, clipped_ratio, clipped_held = _step(problem, x, lam, dataclasses.replace(settings, pin_bounds=False),
+                                                     True, SolveInfo())
+    assert clipped_held is None
     assert clipped == pytest.approx(np.array([x[0] + free[0], problem.upper[1]]), rel=1e-9)
     assert clipped_ratio < 0.9  # the model predicted the decrease of a step not taken
+
+
+class _CoupledOnABound(_Linear):
+    """Linear residuals whose Gauss-Newton matrix couples the variables strongly ([[1, 0.9],
+    [0.9, 1]]), the second on its upper bound at the start (0, 0), where its gradient (0.5)
+    points into the box but the step (the first variable's gradient is 1) carries it out."""
+
+    matrix = np.array([[1.0, 0.9], [0.0, np.sqrt(0.19)]])
+    target = -np.linalg.solve(matrix.T, [1.0, 0.5])  # the gradient at (0, 0) is (1, 0.5)
+
+    def apply(self, x, step):
+        return np.minimum(x + step, [np.inf, 0.0])
+
+    def step_bounds(self, x):
+        return np.full(2, -np.inf), np.array([np.inf, 0.0]) - x
+
+
+def test_a_variable_the_last_step_left_on_its_bound_is_held_at_once(monkeypatch):
+    """On a bound with its gradient pointing in, a variable is free, and the step carries it out:
+    it is fixed at the bound after the solve (one fix). Passed as held (what the step that left
+    it there reports, where its model's gradient pointed out) it is held from the start: the
+    same step, no fix."""
+    from pipeline.retarget import banded_cholesky
+    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, _step
+
+    problem, x = _CoupledOnABound(), np.zeros(2)
+    assert problem.linearize(x, True).grad == pytest.approx([1.0, 0.5])
+    fixes = []
+    fix = banded_cholesky.BandedCholesky.fix
+    monkeypatch.setattr(banded_cholesky.BandedCholesky, "fix", lambda self, *a: fixes.append(1) or fix(self, *a))
+    settings = LmSettings(max_step=100.0, pin_bounds=True)
+    fixed = _step(problem, x, 1e-3, settings, True, SolveInfo())
+    assert len(fixes) == 1 and fixed.candidate[1] == 0.0 and fixed.held.tolist() == [False, True]
+    held = _step(problem, x, 1e-3, settings, True, SolveInfo(), held=np.array([False, True]))
+    assert len(fixes) == 1 and held.candidate == pytest.approx(fixed.candidate, rel=1e-9, abs=1e-12)
+    assert held.ratio == pytest.approx(1.0, abs=1e-9)
 
 
 @pytest.mark.parametrize("backtracks", [0, 1])
@@ -596,8 +684,8 @@ def test_a_rejected_step_is_halved_before_the_damping_grows(backtracks):
     full = lm_step(lam)
     assert problem.cost(x + full, None, True) > cost > problem.cost(x + 0.5 * full, None, True)
     info = SolveInfo()
-    candidate, _, new_cost, lam_next, ratio = _step(problem, x, lam, LmSettings(max_step=10.0, backtracks=backtracks),
-                                                    True, info)
+    candidate, _, new_cost, lam_next, ratio, _ = _step(problem, x, lam,
+                                                       LmSettings(max_step=10.0, backtracks=backtracks), True, info)
     if backtracks:
         assert info.rejected == 1
         assert candidate == pytest.approx(x + 0.5 * full) and lam_next == pytest.approx(2 * lam)

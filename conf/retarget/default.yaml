@@ -40,8 +40,8 @@ solver:                    # Levenberg-Marquardt (pipeline.retarget.physink.Solv
   contact_iterations: 2    # banded iterations per round
   contact_slack_m: 0.0075  # a labelled contact's sole point higher than this is lifted (m)
   contact_boost: 30.0      # factor on a lifted contact's ground weight per round
-  pin_bounds: null         # a step that crosses a joint bound is solved again with those joints pinned
-                           # there instead of clipped: better steps, a second solve per step (README);
+  pin_bounds: null         # a step that crosses a joint bound is moved to the minimiser with those joints
+                           # fixed there instead of clipped: better steps, dearer ones (README);
                            # null: each robot's own pin_bounds (conf/robot/*.yaml; the H1-2 pins)
 
 ik:                        # mink baseline (pipeline.retarget.ik.IkSettings)

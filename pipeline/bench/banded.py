@@ -1,9 +1,17 @@
 """The banded Cholesky solve at its own half-bandwidth and widened to the one LAPACK factorises
-in blocks: where widening the band (:func:`pipeline.retarget.banded.storage_bandwidth`) pays.
+in blocks: where widening the band (:func:`pipeline.retarget.banded.storage_bandwidth`) pays;
+and a step's solve with variables fixed at their bounds on the factor it has against a new
+factorisation: up to how many fixed variables the first pays
+(:data:`pipeline.retarget.banded_cholesky.FIX_ON_FACTOR`).
 
-For each half-bandwidth ``u`` it times ``dpbsv`` (factorise and solve, what every PhySINK step
-costs) on a diagonally dominant band of ``--size`` unknowns stored ``u`` wide and stored
-:data:`~pipeline.retarget.banded.BLOCKED_HALF_BANDWIDTH` wide (zero rows below), best of
+For each half-bandwidth ``u`` it times ``dpbsv`` (factorise and solve) on a diagonally dominant
+band of ``--size`` unknowns stored ``u`` wide and stored
+:data:`~pipeline.retarget.banded.BLOCKED_HALF_BANDWIDTH` wide (zero rows below). Then, on the
+band of ``--fix-half-bandwidth`` (PhySINK's G1 band) as it is stored, for each count in
+``--fixed`` it times :meth:`~pipeline.retarget.banded_cholesky.BandedCholesky.fix` on the
+factor (its triangular solves) and by elimination and a new factorisation, for that many
+variables drawn from the first fifth of the unknowns (where a trajectory's steps mostly cross
+their bounds first: the solves on the factor run from there to the end). Best of
 ``--repeats`` rounds, one thread."""
 
 from __future__ import annotations
@@ -43,6 +51,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
     from pipeline.parallel import single_thread
     from pipeline.retarget.banded import BLOCKED_HALF_BANDWIDTH, WIDEN_FROM, storage_bandwidth
+    from pipeline.retarget.banded_cholesky import FIX_ON_FACTOR
 
     single_thread()
     rng = np.random.default_rng(0)
@@ -58,13 +67,47 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         stored = storage_bandwidth(u)
         rows.append({"half_bandwidth": u, "own_ms": own_ms, "widened_ms": wide_ms, "stored_as": stored})
         print(f"  u {u:3d}: own {own_ms:6.3f}  widened {wide_ms:6.3f}  ({own_ms / wide_ms:4.2f}x)  stored as {stored}")
+    fixes = _fixes(args, rng, rhs)
     return {"benchmark": "banded", "machine": machine(), "size": args.size, "repeats": args.repeats,
-            "blocked_half_bandwidth": BLOCKED_HALF_BANDWIDTH, "widen_from": WIDEN_FROM, "rows": rows}
+            "blocked_half_bandwidth": BLOCKED_HALF_BANDWIDTH, "widen_from": WIDEN_FROM, "rows": rows,
+            "fix_half_bandwidth": args.fix_half_bandwidth, "fix_on_factor": FIX_ON_FACTOR, "fixes": fixes}
+
+
+def _fixes(args: argparse.Namespace, rng: np.random.Generator, rhs: np.ndarray) -> list[dict[str, Any]]:
+    from pipeline.retarget import banded_cholesky
+    from pipeline.retarget.banded import storage_bandwidth
+    from pipeline.retarget.banded_cholesky import FIX_ON_FACTOR, BandedCholesky
+
+    u = args.fix_half_bandwidth
+    band = _band(u, args.size, storage_bandwidth(u), rng)
+    cholesky = BandedCholesky(band, np.zeros(args.size))
+    step = cholesky.solve(rhs)
+    rows = []
+    print(f"a step with variables fixed, u {u} stored as {storage_bandwidth(u)} (ms): on the factor, "
+          f"eliminated and factorised anew (FIX_ON_FACTOR = {FIX_ON_FACTOR})")
+    for count in args.fixed:
+        fixed = np.zeros(args.size, dtype=bool)
+        fixed[rng.choice(args.size // 5, size=count, replace=False)] = True
+        values = np.where(fixed, step + 0.1, 0.0)
+        timings = {}
+        for way, limit in (("on_factor", args.size), ("eliminated", 0)):
+            banded_cholesky.FIX_ON_FACTOR = limit
+            try:
+                timings[way] = _best_ms(lambda: cholesky.fix(rhs, step, fixed, values), args.repeats)
+            finally:
+                banded_cholesky.FIX_ON_FACTOR = FIX_ON_FACTOR
+        rows.append({"fixed": count, "on_factor_ms": timings["on_factor"], "eliminated_ms": timings["eliminated"]})
+        print(f"  {count:3d} fixed: on the factor {timings['on_factor']:6.3f}  eliminated {timings['eliminated']:6.3f}")
+    return rows
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--size", type=int, default=3240, help="unknowns (frames x variables per frame)")
     parser.add_argument("--half-bandwidths", type=int, nargs="+", default=[32, 40, 44, 48, 52, 56, 60, 64],
                         help="the half-bandwidths to time")
+    parser.add_argument("--fix-half-bandwidth", type=int, default=60,
+                        help="the half-bandwidth of the band the fixed-variable solves are timed on")
+    parser.add_argument("--fixed", type=int, nargs="+", default=[1, 4, 8, 16, 24, 32, 48],
+                        help="how many variables to fix")
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--json", type=Path, help="write the results here")

@@ -4,13 +4,13 @@ PhySINK (every term) on the kept chunks of the shared samples for one robot, eac
 once under :mod:`cProfile`, one thread, with the Hydra overrides given (as ``retarget``'s, e.g.
 ``retarget.solver.pin_bounds=true``). The profile's own time is grouped by the code that
 runs (:data:`GROUPS`): Pinocchio (its calls and the array code around them), the linear solves
-(the banded Cholesky, LAPACK's ``dpbsv``, the frame-wise batched solves), the objective
-terms (residuals and Jacobian blocks), the assembly of the banded normal equations, the
+(the banded Cholesky and its solves with variables fixed, the frame-wise batched solves), the
+objective terms (residuals and Jacobian blocks), the assembly of the banded normal equations, the
 Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the iterations
 (targets, metrics). numpy's time goes to the group of the code that called it.
 Milliseconds per iteration = milliseconds per chunk / iterations per chunk (frame-wise and
 banded iterations alike). The calls per chunk of the costly steps (linearisations, banded
-solves, cost evaluations, frame-wise cost evaluations, kinematics evaluations (with or
+factorisations, solves of a step with variables fixed at their bounds, cost evaluations, frame-wise cost evaluations, kinematics evaluations (with or
 without Jacobians), and the Pinocchio passes
 that ran in the whole chunk, metrics included: placement passes (the kinematics workspace
 reuses the last configurations' placements, so an evaluation at the same configurations runs
@@ -42,8 +42,8 @@ GROUPS = (
     ("linear_solves", "scipy/linalg", ""),
     ("linear_solves", "numpy/linalg/_linalg.py", "solve"),
     ("linear_solves", "numpy/linalg/_linalg.py", "cholesky"),
-    # LAPACK's dpbsv (an f2py routine, unseen by cProfile) runs in BlockBanded.solve's own time
-    ("linear_solves", "pipeline/retarget/banded.py", "solve"),
+    # LAPACK's and BLAS's f2py routines, unseen by cProfile, run in BandedCholesky's own time
+    ("linear_solves", "pipeline/retarget/banded_cholesky.py", ""),
     ("terms", "pipeline/retarget/terms.py", ""),
     ("assembly", "pipeline/retarget/normal_equations.py", ""),
     ("assembly", "pipeline/retarget/banded.py", ""),
@@ -93,7 +93,8 @@ def grouped_seconds(stats: pstats.Stats) -> dict[str, float]:
 #: fragment, function name).
 COUNTED = (
     ("linearisations", "pipeline/retarget/physink.py", "linearize"),
-    ("banded_solves", "pipeline/retarget/banded.py", "solve"),
+    ("banded_factorisations", "pipeline/retarget/banded_cholesky.py", "__init__"),
+    ("banded_fixes", "pipeline/retarget/banded_cholesky.py", "fix"),
     ("cost_evaluations", "pipeline/retarget/physink.py", "cost"),
     ("frame_cost_evaluations", "pipeline/retarget/physink.py", "frame_costs"),
     ("kinematics_evaluations", "pipeline/retarget/physink.py", "iterate"),

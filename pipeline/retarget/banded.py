@@ -3,7 +3,8 @@
 Variables are frame-major: frame ``t`` owns ``x[t*m:(t+1)*m]``. A residual that touches frames
 ``t .. t+k`` couples blocks at most ``k`` apart, so ``H = J^T W J`` is block-banded.
 :class:`BlockBanded` accumulates its upper blocks ``H[t, t+d]`` for ``d = 0..bandwidth`` and
-solves with LAPACK's banded Cholesky (``dpbsv``), never forming the dense
+writes them into LAPACK's band storage for the banded Cholesky
+(:class:`~pipeline.retarget.banded_cholesky.BandedCholesky`), never forming the dense
 ``(T m) x (T m)`` matrix. The band is as wide as the couplings need
 (:meth:`BlockBanded.half_bandwidth`): whoever adds to a block diagonal ``d >= 1`` declares how far
 from the blocks' diagonal its entries reach (:meth:`BlockBanded.couple`; the adders here do it
@@ -18,7 +19,8 @@ than the one LAPACK factorises in blocks is stored that wide (:func:`storage_ban
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg.lapack import dpbsv
+
+from pipeline.retarget.banded_cholesky import BandedCholesky
 
 #: The narrowest half-bandwidth LAPACK's banded Cholesky (``dpbtrf``) factorises in blocks: the
 #: reference ``ilaenv`` gives it block size 1 for ``kd <= 64`` (one column at a time, level-2 BLAS)
@@ -115,18 +117,10 @@ class BlockBanded:
                         np.diagonal(self.blocks[d, :count], offset=k, axis1=1, axis2=2)
         return ab
 
-    def solve(self, rhs: np.ndarray, damping: np.ndarray, band: np.ndarray | None = None) -> np.ndarray:
-        """Solve ``(H + diag(damping)) x = rhs`` (vectors of length T m); ``band`` is
-        :meth:`band` when the caller already has it (it is not modified). Raises
-        ``numpy.linalg.LinAlgError`` when the damped matrix is not positive definite."""
-        ab = (self.band() if band is None else band).copy(order="F")
-        ab[0] += damping
-        _, x, info = dpbsv(ab, rhs, lower=1, overwrite_ab=1)
-        if info < 0:
-            raise ValueError(f"dpbsv: argument {-info} is illegal (a right-hand side of {rhs.shape} for {ab.shape[1]} unknowns?)")
-        if info > 0:
-            raise np.linalg.LinAlgError(f"the banded system is not positive definite (leading minor {info})")
-        return x
+    def factor(self, damping: np.ndarray, band: np.ndarray | None = None) -> BandedCholesky:
+        """The Cholesky factorisation of ``H + diag(damping)`` (``damping`` of length T m);
+        ``band`` is :meth:`band` when the caller already has it (it is not modified)."""
+        return BandedCholesky(self.band() if band is None else band, damping)
 
     def dense(self) -> np.ndarray:
         """The full matrix (for tests only)."""

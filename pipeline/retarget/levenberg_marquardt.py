@@ -6,11 +6,11 @@ The loop knows nothing of robots: a :class:`LeastSquares` problem linearises at 
 tried), evaluates the cost of a candidate, applies a step (projected onto its bounds) and says
 how far each variable may move before it meets its bound; the loop derives from that the
 variables a bound holds (:func:`held_at_bounds`, the active set).
-With ``pin_bounds``, a step that would carry variables past their bounds is solved again with
-them pinned at the bounds (:func:`bounded_solve`), so the other variables make up for them and
-the model's predicted decrease is that of the step taken (unless the second solve carries
-another variable past its bound: that one is clipped); without, the problem's projection
-clips the step behind the model's back (one solve per step instead of two). Two kinds of
+With ``pin_bounds``, a step that would carry variables past their bounds is moved to the
+damped model's minimiser with them fixed at the bounds (:func:`bounded_solve`, on the same
+factorisation), so the other variables make up for them and the model's predicted decrease
+is that of the step taken (unless that carries another variable past its bound: that one is
+clipped); without, the problem's projection clips the step behind the model's back. Two kinds of
 iterations: :func:`frame_wise` ones on the terms of single frames (cheap, block-diagonal, every
 frame on its own) bring each frame near its own optimum; :func:`banded` ones on the whole
 problem settle the trajectory. The caller composes them (and times them:
@@ -20,7 +20,7 @@ problem settle the trajectory. The caller composes them (and times them:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
@@ -70,8 +70,8 @@ class LmSettings:
     No variable moves more than ``max_step`` per step; a phase stops when the relative cost
     decrease of an accepted step falls under ``tolerance``, and banded iterations also when the
     next one's is predicted to (:func:`next_decrease_is_small`, with ``predict_ratio``; ``None``:
-    never predicted). ``pin_bounds``: a step that crosses bounds is solved again with those
-    variables pinned there (:func:`bounded_solve`)."""
+    never predicted). ``pin_bounds``: a step that crosses bounds is moved to the model's
+    minimiser with those variables fixed there (:func:`bounded_solve`)."""
 
     damping: float = 1e-3
     max_retries: int = 8
@@ -97,7 +97,7 @@ PIN = 1e12
 #: How near a bound a variable counts as on it, for the active set (the variables' units: m, rad).
 AT_BOUND = 1e-12
 
-#: How far a solved step may pass a bound before the variable is pinned (the variables' units:
+#: How far a solved step may pass a bound before the variable is fixed there (the variables' units:
 #: m, rad; the problem's ``apply`` clips what is left).
 BOUND_SLACK = 1e-9
 
@@ -110,51 +110,109 @@ def held_at_bounds(bounds: tuple[np.ndarray, np.ndarray], grad: np.ndarray) -> n
     return ((low >= -AT_BOUND) & (grad > 0)) | ((high <= AT_BOUND) & (grad < 0))
 
 
-def bounded_solve(solve: Callable[[np.ndarray, np.ndarray], np.ndarray], rhs: np.ndarray, damping: np.ndarray,
-                  bounds: tuple[np.ndarray, np.ndarray] | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The step of ``solve(rhs, damping)`` (which solves ``(H + diag(damping)) s = rhs``) kept
-    within ``bounds`` = ``(low, high)``, ``low <= s <= high`` (``None``: one solve, unbounded):
-    where the first solve leaves those bounds (by more than
-    :data:`BOUND_SLACK`; variables already pinned by ``damping``, whose steps are about ``H /
-    PIN``, are left as they are), those variables are pinned at the bound they crossed (damping
-    :data:`PIN`, right-hand side ``PIN`` times the bound) and the system is solved again, so the
-    free variables are the minimiser of the damped model with the pinned ones at their bounds
-    (one more solve; no second round: a free variable that the new solve carries past its bound
-    is left to the caller's projection). Returns the step and the right-hand side and damping
-    it solved with, whose ``s.rhs - s.D s`` is the step's ``s.H s``."""
-    step = solve(rhs, damping)
+class Factorization(Protocol):
+    """A damped Gauss-Newton matrix ``A`` factorised once: solves with it, products with it,
+    and the solve with some variables fixed at given values
+    (:meth:`~pipeline.retarget.banded_cholesky.BandedCholesky.fix`)."""
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray: ...
+
+    def multiply(self, vector: np.ndarray) -> np.ndarray: ...
+
+    def fix(self, rhs: np.ndarray, step: np.ndarray, fixed: np.ndarray,
+            values: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+class FrameSystems:
+    """Damped diagonal blocks ``A_t`` (T, m, m), each frame's system on its own (the
+    frame-wise iterations' :class:`Factorization`; vectors are (T, m))."""
+
+    def __init__(self, matrices: np.ndarray) -> None:
+        self.matrices = matrices
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return np.linalg.solve(self.matrices, rhs[..., None])[..., 0]
+
+    def multiply(self, vectors: np.ndarray) -> np.ndarray:
+        return (self.matrices @ vectors[..., None])[..., 0]
+
+    def fix(self, rhs: np.ndarray, step: np.ndarray, fixed: np.ndarray,
+            values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """As :meth:`~pipeline.retarget.banded_cholesky.BandedCholesky.fix`, frame by frame, by
+        elimination: the fixed variables' rows and columns the identity's, their values moved
+        to the right-hand side (``step`` is not needed)."""
+        at_values = np.where(fixed, values, 0.0)
+        reduced = np.where(fixed[:, :, None] | fixed[:, None, :], np.eye(rhs.shape[-1]), self.matrices)
+        moved = np.where(fixed, values, rhs - self.multiply(at_values))
+        out = np.where(fixed, values, np.linalg.solve(reduced, moved[..., None])[..., 0])
+        return out, np.where(fixed, self.multiply(out) - rhs, 0.0)
+
+
+def bounded_solve(system: Factorization, rhs: np.ndarray, held: np.ndarray,
+                  bounds: tuple[np.ndarray, np.ndarray] | None) -> tuple[np.ndarray, np.ndarray]:
+    """The step ``s = A^{-1} rhs`` of ``system`` kept within ``bounds`` = ``(low, high)``,
+    ``low <= s <= high`` (``None``: unbounded): where it leaves them (by more than
+    :data:`BOUND_SLACK`; the ``held`` variables, pinned by the damping, are left as they are),
+    those variables are fixed at the bound they crossed and the rest moved to the minimiser of
+    the damped model given them (:meth:`Factorization.fix`, with the same factorisation; no
+    second round: a free variable that this carries past its bound is left to the caller's
+    projection). Returns the step and the multipliers ``mu`` of the fixed variables (zero
+    elsewhere): ``A s = rhs + mu``, so the step's ``s.H s`` is ``s.(rhs + mu) - s.D s``."""
+    step = system.solve(rhs)
     if bounds is None:
-        return step, rhs, damping
+        return step, np.zeros_like(step)
     low, high = bounds
-    outside = ((step < low - BOUND_SLACK) | (step > high + BOUND_SLACK)) & (damping < PIN)
-    if outside.any():
-        damping = np.where(outside, PIN, damping)
-        rhs = np.where(outside, PIN * np.clip(step, low, high), rhs)
-        step = solve(rhs, damping)
-    return step, rhs, damping
+    outside = ((step < low - BOUND_SLACK) | (step > high + BOUND_SLACK)) & ~held
+    if not outside.any():
+        return step, np.zeros_like(step)
+    return system.fix(rhs, step, outside, np.clip(step, low, high))
 
 
-def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, temporal: bool, info: SolveInfo):
-    """One accepted step from ``x`` (or ``None`` when no damping gives a decrease), its cost
-    before and after, the damping to go on from and the step's gain ratio (the actual decrease
-    over the one the Gauss-Newton model predicts). A rejected step is first halved (the same
-    direction, no new solve: a step is mostly rejected for the curvature the linear model
-    misses, which halving quarters) ``settings.backtracks`` times, then the damping grows
-    tenfold and the step is solved anew."""
+class Step(NamedTuple):
+    """An accepted step's outcome (``candidate`` ``None`` when no damping gave a decrease): the
+    cost before and after it, the damping to go on from, its gain ratio (the actual decrease
+    over the one the Gauss-Newton model predicts) and the variables it leaves held (``held``,
+    see :func:`_step`; ``None`` without ``pin_bounds``)."""
+
+    candidate: Any
+    cost: float
+    new_cost: float
+    damping: float
+    ratio: float
+    held: np.ndarray | None = None
+
+
+def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, temporal: bool, info: SolveInfo,
+          held: np.ndarray | None = None) -> Step:
+    """One accepted step from ``x``. A rejected step is first halved (the same direction, no
+    new solve: a step is mostly rejected for the curvature the linear model misses, which
+    halving quarters) ``settings.backtracks`` times, then the damping grows tenfold and the
+    step is solved anew. The step holds the variables on a bound whose gradient points out
+    (:func:`held_at_bounds`) and, with ``pin_bounds``, those of ``held`` that are still on a
+    bound. ``held`` is what the previous step returned: the variables it left on a bound
+    where the gradient of its own model at the step (``g + H s``, the sign of the bound's
+    Lagrange multiplier) points out of the box. The gradient at the new iterate often points
+    back in for those (the curvature the model missed turned it), which frees them, and the
+    solve then carries them out again, to be fixed after it: held from the start, they
+    cost no fixing."""
     lin = problem.linearize(x, temporal)
     cost, system, grad, reweighting = lin.cost, lin.system, lin.grad, lin.reweighting
     room = problem.step_bounds(x)
     fixed = held_at_bounds(room, grad)
+    if held is not None:
+        fixed |= held & ((room[0] >= -AT_BOUND) | (room[1] <= AT_BOUND))
     bounds = room if settings.pin_bounds else None
     diag = system.diagonal()
     band = system.band()
     descent = np.where(fixed, 0.0, -grad)
     for _ in range(settings.max_retries):
         damping = np.where(fixed, PIN, lam * (diag + 1e-6))
-        step, rhs, damping = bounded_solve(lambda r, d: system.solve(r, d, band), descent, damping, bounds)
+        factor = system.factor(damping, band)
+        step, multipliers = bounded_solve(factor, descent, fixed, bounds)
         # cost(x + a s) ~ cost + 2 a g.s + a^2 s.H s (cost = |r|^2, g = J^T r, H = J^T J), and
-        # the solve itself gives s.H s: (H + diag(damping)) s = rhs, so s.H s = s.rhs - s.D s
-        curvature = step @ rhs - step @ (damping * step)
+        # the solve itself gives s.H s: (H + diag(damping)) s = descent + mu, so s.H s =
+        # s.(descent + mu) - s.D s
+        curvature = step @ (descent + multipliers) - step @ (damping * step)
         largest = np.abs(step).max()
         if largest > settings.max_step:  # trust region on every variable (m, rad)
             shrink = settings.max_step / largest
@@ -171,10 +229,15 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
                 # own gain-ratio factor applies on top (banded)
                 damping_next = lam if scale == 1.0 else 2.0 * lam
                 ratio = (cost - new_cost) / predicted if predicted > 0.0 else 1.0
-                return candidate, cost, new_cost, damping_next, ratio
+                held_next = None
+                if bounds is not None:  # g + H s, with H s = A s - D s
+                    taken = scale * step
+                    held_next = held_at_bounds((room[0] - taken, room[1] - taken),
+                                               grad + factor.multiply(taken) - damping * taken)
+                return Step(candidate, cost, new_cost, damping_next, ratio, held_next)
             info.rejected += 1
         lam *= 10.0
-    return None, cost, cost, lam, 0.0
+    return Step(None, cost, cost, lam, 0.0)
 
 
 def damping_factor(ratio: float) -> float:
@@ -219,12 +282,9 @@ def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSetti
                       np.where(active[:, None], high.reshape(frames, m), np.inf))
         blocks = lin.system.blocks[0]
         diag = np.diagonal(blocks, axis1=1, axis2=2)
-
-        def solve(rhs: np.ndarray, damping: np.ndarray) -> np.ndarray:  # every frame's block at once
-            return np.linalg.solve(blocks + damping[:, :, None] * np.eye(m), rhs[..., None])[..., 0]
-
-        step, _, _ = bounded_solve(solve, np.where(fixed, 0.0, -grad.reshape(frames, m)),
-                                   np.where(fixed, PIN, lam[:, None] * (diag + 1e-6)), bounds)
+        damping = np.where(fixed, PIN, lam[:, None] * (diag + 1e-6))
+        system = FrameSystems(blocks + damping[:, :, None] * np.eye(m))
+        step, _ = bounded_solve(system, np.where(fixed, 0.0, -grad.reshape(frames, m)), fixed, bounds)
         largest = np.abs(step).max(axis=1, keepdims=True)
         step *= np.minimum(1.0, settings.max_step / np.maximum(largest, 1e-300))
         step[~active] = 0.0
@@ -252,9 +312,10 @@ def banded(problem: LeastSquares, x: Any, iterations: int, settings: LmSettings,
     was, not how fast the iterations converge."""
     lam = settings.damping
     previous = None  # the relative cost decrease of the last step accepted whole at the first try
+    held = None  # the variables the last step left held (with pin_bounds)
     for _ in range(iterations):
         rejected = info.rejected
-        candidate, cost, new_cost, lam, ratio = _step(problem, x, lam, settings, True, info)
+        candidate, cost, new_cost, lam, ratio, held = _step(problem, x, lam, settings, True, info, held)
         info.iterations += 1
         info.history.append(cost)
         if candidate is None:

@@ -24,9 +24,9 @@ times); chunks whose contacts all touch are not changed.
 Joint positions: with ``limits`` on, the iterate never leaves the box ``limit_factor`` x the MJCF
 range: variables held at a bound by the gradient are fixed for the step (active set), steps
 are projected onto the box, so every output satisfies the limits exactly. With the solver's
-``pin_bounds``, a step that would carry joints past their bounds is solved again with them
-pinned there (:func:`~pipeline.retarget.levenberg_marquardt.bounded_solve`): the rest of the
-body makes up for them, where clipping leaves a change the Gauss-Newton model never saw.
+``pin_bounds``, a step that would carry joints past their bounds is moved to the minimiser
+with them fixed there (:func:`~pipeline.retarget.levenberg_marquardt.bounded_solve`): the rest
+of the body makes up for them, where clipping leaves a change the Gauss-Newton model never saw.
 Joint speeds: the hinge term does nearly all the work; a final projection
 (:func:`limit_speeds`) makes them exact, and :class:`SolveInfo` records how far it and the box
 moved the solution.
@@ -80,8 +80,8 @@ class SolverSettings:
     whose target sole's lowest point is within this height (m) of the floor (``None``: only
     the planted contact labels). ``contact_rounds``, ``contact_iterations``,
     ``contact_slack_m`` and ``contact_boost``: :func:`enforce_contacts`. ``pin_bounds``: steps
-    that cross a joint bound are solved again with those joints pinned at it (the module's
-    docstring); ``None``: as the robot's config says (``RobotConfig.pin_bounds``, which
+    that cross a joint bound are moved to the minimiser with those joints fixed at it (the
+    module's docstring); ``None``: as the robot's config says (``RobotConfig.pin_bounds``, which
     :class:`Problem` reads)."""
 
     max_iterations: int = 8
