@@ -630,12 +630,14 @@ def test_a_step_that_crosses_a_bound_is_the_minimiser_with_the_variable_fixed_th
 
 
 class _CoupledOnABound(_Linear):
-    """Linear residuals whose Gauss-Newton matrix couples the variables strongly ([[1, 0.9],
-    [0.9, 1]]), the second on its upper bound at the start (0, 0), where its gradient (0.5)
-    points into the box but the step (the first variable's gradient is 1) carries it out."""
+    """Linear residuals whose Gauss-Newton matrix couples the variables strongly (``scale**2``
+    [[1, 0.9], [0.9, 1]]), the second on its upper bound at the start (0, 0), where its
+    gradient (``scale**2`` 0.5) points into the box but the step (the first variable's
+    gradient is ``scale**2``) carries it out."""
 
-    matrix = np.array([[1.0, 0.9], [0.0, np.sqrt(0.19)]])
-    target = -np.linalg.solve(matrix.T, [1.0, 0.5])  # the gradient at (0, 0) is (1, 0.5)
+    def __init__(self, scale: float = 1.0) -> None:
+        self.matrix = scale * np.array([[1.0, 0.9], [0.0, np.sqrt(0.19)]])
+        self.target = -np.linalg.solve(self.matrix.T, scale**2 * np.array([1.0, 0.5]))
 
     def apply(self, x, step):
         return np.minimum(x + step, [np.inf, 0.0])
@@ -644,16 +646,19 @@ class _CoupledOnABound(_Linear):
         return np.full(2, -np.inf), np.array([np.inf, 0.0]) - x
 
 
-def test_a_variable_the_last_step_left_on_its_bound_is_held_at_once(monkeypatch):
+@pytest.mark.parametrize("scale", [1.0, 100.0])
+def test_a_variable_the_last_step_left_on_its_bound_is_held_at_once(monkeypatch, scale):
     """On a bound with its gradient pointing in, a variable is free, and the step carries it out:
     it is fixed at the bound after the solve (one fix). Passed as held (what the step that left
     it there reports, where its model's gradient pointed out) it is held from the start: the
-    same step, no fix."""
+    same step, no fix, also where the matrix is large enough (``scale`` 100) that the damping
+    that holds it leaves it a step past the bound's slack, which is not a crossing. A variable
+    passed as held that is on no bound stays free."""
     from pipeline.retarget import banded_cholesky
-    from pipeline.retarget.levenberg_marquardt import LmSettings, SolveInfo, _step
+    from pipeline.retarget.levenberg_marquardt import BOUND_SLACK, PIN, LmSettings, SolveInfo, _step
 
-    problem, x = _CoupledOnABound(), np.zeros(2)
-    assert problem.linearize(x, True).grad == pytest.approx([1.0, 0.5])
+    problem, x = _CoupledOnABound(scale), np.zeros(2)
+    assert problem.linearize(x, True).grad == pytest.approx(scale**2 * np.array([1.0, 0.5]))
     fixes = []
     fix = banded_cholesky.BandedCholesky.fix
     monkeypatch.setattr(banded_cholesky.BandedCholesky, "fix", lambda self, *a: fixes.append(1) or fix(self, *a))
@@ -661,8 +666,38 @@ def test_a_variable_the_last_step_left_on_its_bound_is_held_at_once(monkeypatch)
     fixed = _step(problem, x, 1e-3, settings, True, SolveInfo())
     assert len(fixes) == 1 and fixed.candidate[1] == 0.0 and fixed.held.tolist() == [False, True]
     held = _step(problem, x, 1e-3, settings, True, SolveInfo(), held=np.array([False, True]))
-    assert len(fixes) == 1 and held.candidate == pytest.approx(fixed.candidate, rel=1e-9, abs=1e-12)
-    assert held.ratio == pytest.approx(1.0, abs=1e-9)
+    # held by the damping PIN, the variable's solved step is about H / PIN of the others' (not
+    # exactly zero, as a fixed one's is): the same step to that, and a gain ratio of 1 to that
+    pin_error = 1e-11 * scale**2
+    assert len(fixes) == 1 and held.candidate == pytest.approx(fixed.candidate, rel=1e-9, abs=pin_error)
+    assert held.ratio == pytest.approx(1.0, abs=pin_error)
+    hessian, grad = problem.linearize(x, True).system.blocks[0, 0], problem.linearize(x, True).grad
+    damped = hessian + np.diag([1e-3 * (hessian[0, 0] + 1e-6), PIN])
+    solved = np.linalg.solve(damped, [-grad[0], 0.0])
+    assert (solved[1] > BOUND_SLACK) == (scale > 1.0)  # at scale 100 past the slack, not fixed
+    unbounded = _step(problem, x, 1e-3, settings, True, SolveInfo(), held=np.array([True, True]))
+    assert unbounded.candidate == pytest.approx(held.candidate, rel=1e-12)
+
+
+def test_banded_iterations_pass_each_step_s_held_variables_to_the_next(monkeypatch):
+    """:func:`banded` hands every step the variables the step before it left held, and the first
+    step none."""
+    from pipeline.retarget import levenberg_marquardt as lm
+
+    calls = []
+    step = lm._step
+
+    def recorded(problem, x, lam, settings, temporal, info, held=None):
+        out = step(problem, x, lam, settings, temporal, info, held)
+        calls.append((held, out.held))
+        return out
+
+    monkeypatch.setattr(lm, "_step", recorded)
+    lm.banded(_CoupledOnABound(), np.zeros(2), 3, lm.LmSettings(max_step=100.0, pin_bounds=True, tolerance=0.0,
+                                                               predict_ratio=None), lm.SolveInfo())
+    assert len(calls) >= 2 and calls[0][0] is None
+    for (_, returned), (given, _) in zip(calls, calls[1:]):
+        assert given is returned
 
 
 @pytest.mark.parametrize("backtracks", [0, 1])

@@ -10,8 +10,9 @@ Levenberg-Marquardt loop and its bookkeeping, and the per-chunk work outside the
 (targets, metrics). numpy's time goes to the group of the code that called it.
 Milliseconds per iteration = milliseconds per chunk / iterations per chunk (frame-wise and
 banded iterations alike). The calls per chunk of the costly steps (linearisations, banded
-factorisations, solves of a step with variables fixed at their bounds, cost evaluations, frame-wise cost evaluations, kinematics evaluations (with or
-without Jacobians), and the Pinocchio passes
+factorisations, solves of a step with variables fixed at their bounds, cost evaluations,
+frame-wise cost evaluations, kinematics evaluations (with or without Jacobians), and the
+Pinocchio passes
 that ran in the whole chunk, metrics included: placement passes (the kinematics workspace
 reuses the last configurations' placements, so an evaluation at the same configurations runs
 none) and Jacobian passes) are counted too: they do not vary with the machine's load.

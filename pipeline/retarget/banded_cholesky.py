@@ -63,7 +63,7 @@ class BandedCholesky:
         columns = np.zeros((n, len(index)), order="F")  # Y, each column solved in place
         for k, i in enumerate(index):
             columns[i, k] = 1.0
-            dtbsv(u, self.factor[:, i:], columns[i:, k], lower=1, overwrite_x=1)
+            columns[i:, k] = dtbsv(u, self.factor[:, i:], columns[i:, k], lower=1, overwrite_x=1)
         mu = np.linalg.solve(columns.T @ columns, values[index] - step[index])
         out = step + dtbsv(u, self.factor, columns @ mu, lower=1, trans=1)
         out[index] = values[index]

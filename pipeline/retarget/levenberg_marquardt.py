@@ -105,7 +105,7 @@ BOUND_SLACK = 1e-9
 def held_at_bounds(bounds: tuple[np.ndarray, np.ndarray], grad: np.ndarray) -> np.ndarray:
     """The active set, a mask like ``grad``: the variables on a bound (room ``bounds`` =
     ``(low, high)`` within :data:`AT_BOUND`) whose gradient points out of the box, so that a
-    descent step would leave it; they are fixed for the step."""
+    descent step would leave it; they are pinned for the step (damping :data:`PIN`)."""
     low, high = bounds
     return ((low >= -AT_BOUND) & (grad > 0)) | ((high <= AT_BOUND) & (grad < 0))
 
@@ -148,11 +148,11 @@ class FrameSystems:
         return out, np.where(fixed, self.multiply(out) - rhs, 0.0)
 
 
-def bounded_solve(system: Factorization, rhs: np.ndarray, held: np.ndarray,
+def bounded_solve(system: Factorization, rhs: np.ndarray, pinned: np.ndarray,
                   bounds: tuple[np.ndarray, np.ndarray] | None) -> tuple[np.ndarray, np.ndarray]:
     """The step ``s = A^{-1} rhs`` of ``system`` kept within ``bounds`` = ``(low, high)``,
     ``low <= s <= high`` (``None``: unbounded): where it leaves them (by more than
-    :data:`BOUND_SLACK`; the ``held`` variables, pinned by the damping, are left as they are),
+    :data:`BOUND_SLACK`; the ``pinned`` variables, held by the damping, are left as they are),
     those variables are fixed at the bound they crossed and the rest moved to the minimiser of
     the damped model given them (:meth:`Factorization.fix`, with the same factorisation; no
     second round: a free variable that this carries past its bound is left to the caller's
@@ -162,7 +162,7 @@ def bounded_solve(system: Factorization, rhs: np.ndarray, held: np.ndarray,
     if bounds is None:
         return step, np.zeros_like(step)
     low, high = bounds
-    outside = ((step < low - BOUND_SLACK) | (step > high + BOUND_SLACK)) & ~held
+    outside = ((step < low - BOUND_SLACK) | (step > high + BOUND_SLACK)) & ~pinned
     if not outside.any():
         return step, np.zeros_like(step)
     return system.fix(rhs, step, outside, np.clip(step, low, high))
@@ -190,25 +190,25 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
     step is solved anew. The step holds the variables on a bound whose gradient points out
     (:func:`held_at_bounds`) and, with ``pin_bounds``, those of ``held`` that are still on a
     bound. ``held`` is what the previous step returned: the variables it left on a bound
-    where the gradient of its own model at the step (``g + H s``, the sign of the bound's
-    Lagrange multiplier) points out of the box. The gradient at the new iterate often points
+    where the gradient of its own model at the step (``g + H s``, the undamped model's: its
+    sign is that of the bound's Lagrange multiplier there) points out of the box. The gradient at the new iterate often points
     back in for those (the curvature the model missed turned it), which frees them, and the
     solve then carries them out again, to be fixed after it: held from the start, they
     cost no fixing."""
     lin = problem.linearize(x, temporal)
     cost, system, grad, reweighting = lin.cost, lin.system, lin.grad, lin.reweighting
     room = problem.step_bounds(x)
-    fixed = held_at_bounds(room, grad)
+    pinned = held_at_bounds(room, grad)  # by the damping PIN
     if held is not None:
-        fixed |= held & ((room[0] >= -AT_BOUND) | (room[1] <= AT_BOUND))
+        pinned |= held & ((room[0] >= -AT_BOUND) | (room[1] <= AT_BOUND))
     bounds = room if settings.pin_bounds else None
     diag = system.diagonal()
     band = system.band()
-    descent = np.where(fixed, 0.0, -grad)
+    descent = np.where(pinned, 0.0, -grad)
     for _ in range(settings.max_retries):
-        damping = np.where(fixed, PIN, lam * (diag + 1e-6))
+        damping = np.where(pinned, PIN, lam * (diag + 1e-6))
         factor = system.factor(damping, band)
-        step, multipliers = bounded_solve(factor, descent, fixed, bounds)
+        step, multipliers = bounded_solve(factor, descent, pinned, bounds)
         # cost(x + a s) ~ cost + 2 a g.s + a^2 s.H s (cost = |r|^2, g = J^T r, H = J^T J), and
         # the solve itself gives s.H s: (H + diag(damping)) s = descent + mu, so s.H s =
         # s.(descent + mu) - s.D s
@@ -275,16 +275,16 @@ def frame_wise(problem: LeastSquares, x: Any, iterations: int, settings: LmSetti
         lin = problem.linearize(x, False)
         cost, grad, reweighting, costs = lin.cost, lin.grad, lin.reweighting, lin.frame_costs
         low, high = problem.step_bounds(x)
-        fixed = held_at_bounds((low, high), grad).reshape(frames, m)
+        pinned = held_at_bounds((low, high), grad).reshape(frames, m)  # by the damping PIN
         bounds = None
         if settings.pin_bounds:  # a stopped frame's step is dropped: nothing to pin there
             bounds = (np.where(active[:, None], low.reshape(frames, m), -np.inf),
                       np.where(active[:, None], high.reshape(frames, m), np.inf))
         blocks = lin.system.blocks[0]
         diag = np.diagonal(blocks, axis1=1, axis2=2)
-        damping = np.where(fixed, PIN, lam[:, None] * (diag + 1e-6))
+        damping = np.where(pinned, PIN, lam[:, None] * (diag + 1e-6))
         system = FrameSystems(blocks + damping[:, :, None] * np.eye(m))
-        step, _ = bounded_solve(system, np.where(fixed, 0.0, -grad.reshape(frames, m)), fixed, bounds)
+        step, _ = bounded_solve(system, np.where(pinned, 0.0, -grad.reshape(frames, m)), pinned, bounds)
         largest = np.abs(step).max(axis=1, keepdims=True)
         step *= np.minimum(1.0, settings.max_step / np.maximum(largest, 1e-300))
         step[~active] = 0.0
