@@ -74,7 +74,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _fixes(args: argparse.Namespace, rng: np.random.Generator, rhs: np.ndarray) -> list[dict[str, Any]]:
-    from pipeline.retarget import banded_cholesky
     from pipeline.retarget.banded import storage_bandwidth
     from pipeline.retarget.banded_cholesky import FIX_ON_FACTOR, BandedCholesky
 
@@ -89,13 +88,8 @@ def _fixes(args: argparse.Namespace, rng: np.random.Generator, rhs: np.ndarray) 
         fixed = np.zeros(args.size, dtype=bool)
         fixed[rng.choice(args.size // 5, size=count, replace=False)] = True
         values = np.where(fixed, step + 0.1, 0.0)
-        timings = {}
-        for way, limit in (("on_factor", args.size), ("eliminated", 0)):
-            banded_cholesky.FIX_ON_FACTOR = limit
-            try:
-                timings[way] = _best_ms(lambda: cholesky.fix(rhs, step, fixed, values), args.repeats)
-            finally:
-                banded_cholesky.FIX_ON_FACTOR = FIX_ON_FACTOR
+        timings = {"on_factor": _best_ms(lambda: cholesky.fix_on_factor(step, fixed, values), args.repeats),
+                   "eliminated": _best_ms(lambda: cholesky.eliminate(rhs, fixed, values), args.repeats)}
         rows.append({"fixed": count, "on_factor_ms": timings["on_factor"], "eliminated_ms": timings["eliminated"]})
         print(f"  {count:3d} fixed: on the factor {timings['on_factor']:6.3f}  eliminated {timings['eliminated']:6.3f}")
     return rows

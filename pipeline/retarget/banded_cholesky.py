@@ -56,9 +56,14 @@ class BandedCholesky:
         back substitution. Beyond :data:`FIX_ON_FACTOR` fixed variables they are eliminated
         instead (their rows and columns the identity's, their values moved to the right-hand
         side) and the matrix is factorised anew."""
+        if np.count_nonzero(fixed) > FIX_ON_FACTOR:
+            return self.eliminate(rhs, fixed, values)
+        return self.fix_on_factor(step, fixed, values)
+
+    def fix_on_factor(self, step: np.ndarray, fixed: np.ndarray,
+                      values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`fix` on this factor, whatever the number of fixed variables."""
         index = np.flatnonzero(fixed)
-        if len(index) > FIX_ON_FACTOR:
-            return self._eliminate(rhs, fixed, values)
         n, u = len(step), self.half_bandwidth
         columns = np.zeros((n, len(index)), order="F")  # Y, each column solved in place
         for k, i in enumerate(index):
@@ -71,12 +76,13 @@ class BandedCholesky:
         multipliers[index] = mu
         return out, multipliers
 
-    def _eliminate(self, rhs: np.ndarray, fixed: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`fix` by elimination and a new factorisation."""
+    def eliminate(self, rhs: np.ndarray, fixed: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`fix` by elimination and a new factorisation, whatever the number of fixed
+        variables."""
         index = np.flatnonzero(fixed)
         u = self.half_bandwidth
-        held = np.where(fixed, values, 0.0)
-        moved = np.where(fixed, values, rhs - self.multiply(held))
+        at_values = np.where(fixed, values, 0.0)
+        moved = np.where(fixed, values, rhs - self.multiply(at_values))
         band = self.band.copy(order="F")
         band[:, index] = 0.0  # column i: entries A[i + r, i]
         rows = np.arange(1, u + 1)

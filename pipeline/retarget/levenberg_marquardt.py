@@ -102,22 +102,27 @@ AT_BOUND = 1e-12
 BOUND_SLACK = 1e-9
 
 
-def held_at_bounds(bounds: tuple[np.ndarray, np.ndarray], grad: np.ndarray) -> np.ndarray:
-    """The active set, a mask like ``grad``: the variables on a bound (room ``bounds`` =
-    ``(low, high)`` within :data:`AT_BOUND`) whose gradient points out of the box, so that a
-    descent step would leave it; they are pinned for the step (damping :data:`PIN`)."""
+def on_bounds(bounds: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Masks of the variables on their lower and on their upper bound: room ``bounds`` = ``(low,
+    high)`` within :data:`AT_BOUND`."""
     low, high = bounds
-    return ((low >= -AT_BOUND) & (grad > 0)) | ((high <= AT_BOUND) & (grad < 0))
+    return low >= -AT_BOUND, high <= AT_BOUND
+
+
+def held_at_bounds(bounds: tuple[np.ndarray, np.ndarray], grad: np.ndarray) -> np.ndarray:
+    """The active set, a mask like ``grad``: the variables on a bound (:func:`on_bounds`) whose
+    gradient points out of the box, so that a descent step would leave it; they are pinned for
+    the step (damping :data:`PIN`)."""
+    on_low, on_high = on_bounds(bounds)
+    return (on_low & (grad > 0)) | (on_high & (grad < 0))
 
 
 class Factorization(Protocol):
-    """A damped Gauss-Newton matrix ``A`` factorised once: solves with it, products with it,
-    and the solve with some variables fixed at given values
+    """A damped Gauss-Newton matrix ``A`` factorised once: solves with it, and the solve with
+    some variables fixed at given values
     (:meth:`~pipeline.retarget.banded_cholesky.BandedCholesky.fix`)."""
 
     def solve(self, rhs: np.ndarray) -> np.ndarray: ...
-
-    def multiply(self, vector: np.ndarray) -> np.ndarray: ...
 
     def fix(self, rhs: np.ndarray, step: np.ndarray, fixed: np.ndarray,
             values: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
@@ -191,16 +196,17 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
     (:func:`held_at_bounds`) and, with ``pin_bounds``, those of ``held`` that are still on a
     bound. ``held`` is what the previous step returned: the variables it left on a bound
     where the gradient of its own model at the step (``g + H s``, the undamped model's: its
-    sign is that of the bound's Lagrange multiplier there) points out of the box. The gradient at the new iterate often points
-    back in for those (the curvature the model missed turned it), which frees them, and the
-    solve then carries them out again, to be fixed after it: held from the start, they
-    cost no fixing."""
+    sign is that of the bound's Lagrange multiplier there) points out of the box. The gradient
+    at the new iterate often points back in for those (the curvature the model missed turned
+    it), which frees them, and the solve then carries them out again, to be fixed after it:
+    held from the start, they cost no fixing."""
     lin = problem.linearize(x, temporal)
     cost, system, grad, reweighting = lin.cost, lin.system, lin.grad, lin.reweighting
     room = problem.step_bounds(x)
     pinned = held_at_bounds(room, grad)  # by the damping PIN
     if held is not None:
-        pinned |= held & ((room[0] >= -AT_BOUND) | (room[1] <= AT_BOUND))
+        on_low, on_high = on_bounds(room)
+        pinned |= held & (on_low | on_high)
     bounds = room if settings.pin_bounds else None
     diag = system.diagonal()
     band = system.band()
@@ -209,15 +215,15 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
         damping = np.where(pinned, PIN, lam * (diag + 1e-6))
         factor = system.factor(damping, band)
         step, multipliers = bounded_solve(factor, descent, pinned, bounds)
-        # cost(x + a s) ~ cost + 2 a g.s + a^2 s.H s (cost = |r|^2, g = J^T r, H = J^T J), and
-        # the solve itself gives s.H s: (H + diag(damping)) s = descent + mu, so s.H s =
-        # s.(descent + mu) - s.D s
-        curvature = step @ (descent + multipliers) - step @ (damping * step)
+        product = descent + multipliers  # A s = (H + diag(damping)) s, as the solve gives it
         largest = np.abs(step).max()
         if largest > settings.max_step:  # trust region on every variable (m, rad)
             shrink = settings.max_step / largest
             step *= shrink
-            curvature *= shrink**2
+            product *= shrink
+        # cost(x + a s) ~ cost + 2 a g.s + a^2 s.H s (cost = |r|^2, g = J^T r, H = J^T J), and
+        # s.H s = s.A s - s.D s without a product with H
+        curvature = step @ product - step @ (damping * step)
         slope = 2.0 * grad @ step
         for scale in [0.5**k for k in range(settings.backtracks + 1)]:
             candidate = problem.apply(x, scale * step)
@@ -233,7 +239,7 @@ def _step(problem: LeastSquares, x: Any, lam: float, settings: LmSettings, tempo
                 if bounds is not None:  # g + H s, with H s = A s - D s
                     taken = scale * step
                     held_next = held_at_bounds((room[0] - taken, room[1] - taken),
-                                               grad + factor.multiply(taken) - damping * taken)
+                                               grad + scale * product - damping * taken)
                 return Step(candidate, cost, new_cost, damping_next, ratio, held_next)
             info.rejected += 1
         lam *= 10.0
