@@ -17,8 +17,21 @@ import numpy as np
 _EPS = 1e-12
 
 
+def vector_norm(v: np.ndarray, keepdims: bool = False) -> np.ndarray:
+    """Euclidean norms of vectors along the last axis (a few components: 2, 3, 4), as
+    ``np.linalg.norm(v, axis=-1)`` bit for bit (the squares summed in its order, first to last,
+    which it keeps on so short an axis). Written out, it costs a third of ``np.linalg.norm`` on
+    arrays of many short vectors, whose reduction along the last axis runs row by row."""
+    v = np.asarray(v)
+    squares = v[..., 0] * v[..., 0]
+    for k in range(1, v.shape[-1]):
+        squares += v[..., k] * v[..., k]
+    out = np.sqrt(squares)
+    return out[..., None] if keepdims else out
+
+
 def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), _EPS)
+    return v / np.maximum(vector_norm(v, keepdims=True), _EPS)
 
 
 _AXIS = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}
@@ -140,7 +153,7 @@ def matrix_to_rotvec(matrix: np.ndarray) -> np.ndarray:
     skew = 0.5 * np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]],
                           axis=-1)
     cos = 0.5 * (m[..., 0, 0] + m[..., 1, 1] + m[..., 2, 2] - 1.0)
-    sin = np.linalg.norm(skew, axis=-1)
+    sin = vector_norm(skew)
     angle = np.arctan2(sin, cos)
     small = sin < 1e-9
     out = skew * np.where(small, 1.0, angle / np.where(small, 1.0, sin))[..., None]
@@ -153,7 +166,7 @@ def matrix_to_rotvec(matrix: np.ndarray) -> np.ndarray:
 def rotvec_to_quat(rotvec: np.ndarray) -> np.ndarray:
     """Unit quaternions (..., 4) wxyz from rotation vectors (..., 3); exact and NaN-free at 0."""
     rotvec = np.asarray(rotvec, dtype=np.float64)
-    angle = np.linalg.norm(rotvec, axis=-1, keepdims=True)
+    angle = vector_norm(rotvec, keepdims=True)
     half = 0.5 * angle
     # sin(half)/angle, with its Taylor expansion near zero
     small = angle < 1e-6
@@ -166,7 +179,7 @@ def quat_to_rotvec(quat: np.ndarray) -> np.ndarray:
     q = quat_normalize(np.asarray(quat, dtype=np.float64))
     q = np.where(q[..., :1] < 0.0, -q, q)
     w, xyz = q[..., :1], q[..., 1:]
-    sin_half = np.linalg.norm(xyz, axis=-1, keepdims=True)
+    sin_half = vector_norm(xyz, keepdims=True)
     angle = 2.0 * np.arctan2(sin_half, w)
     small = sin_half < 1e-9
     scale = np.where(small, 2.0 / np.maximum(w, _EPS), angle / np.where(small, 1.0, sin_half))
@@ -204,7 +217,7 @@ def matrix_to_quat(matrix: np.ndarray) -> np.ndarray:
     candidates[3] = (m10 - m01, m02 + m20, m12 + m21, 1 - m00 - m11 + m22)
     best = np.argmax(np.stack([trace, m00, m11, m22]), axis=0)
     q = candidates[best, :, np.arange(trace.size)]  # (N, 4)
-    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    q /= vector_norm(q, keepdims=True)
     q = np.where(q[:, :1] < 0.0, -q, q)
     return q.reshape(shape + (4,))
 

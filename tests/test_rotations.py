@@ -113,3 +113,14 @@ def test_cross_and_dot_are_numpy_s_bit_for_bit_along_either_axis(rng):
         R.cross(a, b, axis=1)
     with pytest.raises(ValueError, match="axis 0 or -1"):
         R.dot(a, b, axis=1)
+
+
+@pytest.mark.parametrize("components", [2, 3, 4])
+def test_vector_norm_is_numpy_s_bit_for_bit(rng, components):
+    """The written-out norm sums the squares in ``np.linalg.norm``'s order, so the solver's
+    results do not move by a rounding when it replaces it; magnitudes far from 1 included."""
+    v = rng.normal(size=(60, 7, components)) * 10.0 ** rng.uniform(-8, 8, size=(60, 7, 1))
+    assert np.array_equal(R.vector_norm(v), np.linalg.norm(v, axis=-1))
+    kept = R.vector_norm(v[0], keepdims=True)
+    assert kept.shape == (7, 1) and np.array_equal(kept, np.linalg.norm(v[0], axis=-1, keepdims=True))
+    assert np.array_equal(R.vector_norm(v.astype(np.float32)), np.linalg.norm(v.astype(np.float32), axis=-1))

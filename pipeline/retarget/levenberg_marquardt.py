@@ -145,12 +145,21 @@ class FrameSystems:
             values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """As :meth:`~pipeline.retarget.banded_cholesky.BandedCholesky.fix`, frame by frame, by
         elimination: the fixed variables' rows and columns the identity's, their values moved
-        to the right-hand side (``step`` is not needed)."""
+        to the right-hand side. Only the frames with a fixed variable are solved again; the
+        others keep ``step``, their solve."""
+        frames = np.flatnonzero(fixed.any(axis=1))
+        out, multipliers = step.copy(), np.zeros_like(step)
+        if not len(frames):
+            return out, multipliers
+        system, rhs, fixed, values = (FrameSystems(self.matrices[frames]), rhs[frames], fixed[frames],
+                                      values[frames])
         at_values = np.where(fixed, values, 0.0)
-        reduced = np.where(fixed[:, :, None] | fixed[:, None, :], np.eye(rhs.shape[-1]), self.matrices)
-        moved = np.where(fixed, values, rhs - self.multiply(at_values))
-        out = np.where(fixed, values, np.linalg.solve(reduced, moved[..., None])[..., 0])
-        return out, np.where(fixed, self.multiply(out) - rhs, 0.0)
+        reduced = np.where(fixed[:, :, None] | fixed[:, None, :], np.eye(rhs.shape[-1]), system.matrices)
+        moved = np.where(fixed, values, rhs - system.multiply(at_values))
+        solved = np.where(fixed, values, np.linalg.solve(reduced, moved[..., None])[..., 0])
+        out[frames] = solved
+        multipliers[frames] = np.where(fixed, system.multiply(solved) - rhs, 0.0)
+        return out, multipliers
 
 
 def bounded_solve(system: Factorization, rhs: np.ndarray, pinned: np.ndarray,

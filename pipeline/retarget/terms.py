@@ -51,7 +51,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from pipeline.rotations import matrix_to_rotvec
+from pipeline.rotations import matrix_to_rotvec, vector_norm
 
 if TYPE_CHECKING:
     from pipeline.retarget.physink import Iterate, Problem
@@ -101,7 +101,7 @@ Blocks = FrameBlocks | VariableBlocks | PairBlocks | JointRateBlocks | StencilBl
 
 
 def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    norm = np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-9)
+    norm = np.maximum(vector_norm(v, keepdims=True), 1e-9)
     return v / norm, norm
 
 
@@ -126,7 +126,7 @@ def irls_weights(problem: Problem, it: Iterate) -> dict[str, np.ndarray]:
     settings = problem.settings
     kp = it.points[:, problem.robot.keypoint_points] - problem.targets.keypoints
     feet = it.points[:, problem.robot.foot_points, :2]
-    slide = np.linalg.norm(feet[1:] - feet[:-1], axis=-1)
+    slide = vector_norm(feet[1:] - feet[:-1])
     return {"keypoint": settings.irls_epsilon_m / np.sqrt(kp**2 + settings.irls_epsilon_m**2),
             "skate": settings.skate_epsilon_m / (slide + settings.skate_epsilon_m)}
 
@@ -263,7 +263,7 @@ def smoothness(problem: Problem, it: Iterate, irls: dict[str, np.ndarray]) -> Bl
 def right_jacobian_inverse(omega: np.ndarray) -> np.ndarray:
     """The inverse right Jacobian of SO(3) at rotation vectors (..., 3): ``log(exp(w) exp(d))
     = w + Jr^-1(w) d`` to first order in ``d``."""
-    theta = np.linalg.norm(omega, axis=-1)[..., None, None]
+    theta = vector_norm(omega)[..., None, None]
     k = np.zeros(omega.shape + (3,))
     k[..., 0, 1], k[..., 0, 2], k[..., 1, 2] = -omega[..., 2], omega[..., 1], -omega[..., 0]
     k[..., 1, 0], k[..., 2, 0], k[..., 2, 1] = omega[..., 2], -omega[..., 1], omega[..., 0]

@@ -38,9 +38,10 @@ if TYPE_CHECKING:  # model.py uses point_jacobians below
 def point_jacobians(stacks: np.ndarray, points: np.ndarray) -> np.ndarray:
     """World Jacobians (T, P, 3, c) of points (T, P, 3, world, m) from joint Jacobian stacks
     (T, 6, c) (Pinocchio's WORLD ``data.J``: the velocity of the point at the world origin,
-    then the angular velocity): ``J_lin - p x J_ang = [I | -[p]x] J``, one batched product of
-    each point's (3, 6) lever with its frame's stack, in C order and the stacks' dtype. Not
-    masked: a column off a point's chain is whatever the stack holds."""
+    then the angular velocity): ``J_lin - p x J_ang = [I | -[p]x] J``, the points' (3, 6)
+    levers stacked per frame, (3 P, 6), times the frame's stack: one product per frame (not
+    per point, whose tiny products cost more in their loop than in arithmetic), in C order and
+    the stacks' dtype. Not masked: a column off a point's chain is whatever the stack holds."""
     p = points.astype(stacks.dtype)
     lever = np.zeros(p.shape[:2] + (3, 6), dtype=stacks.dtype)
     lever[..., 0, 0] = lever[..., 1, 1] = lever[..., 2, 2] = 1.0
@@ -48,7 +49,8 @@ def point_jacobians(stacks: np.ndarray, points: np.ndarray) -> np.ndarray:
     lever[..., 0, 4], lever[..., 0, 5] = z, -y  # -[p]x: row i is -(p x e_k)_i for k = 0, 1, 2
     lever[..., 1, 3], lever[..., 1, 5] = -z, x
     lever[..., 2, 3], lever[..., 2, 4] = y, -x
-    return lever @ stacks[:, None]
+    frames, count = p.shape[:2]
+    return (lever.reshape(frames, 3 * count, 6) @ stacks).reshape(frames, count, 3, stacks.shape[-1])
 
 
 class Kinematics:
