@@ -18,10 +18,12 @@ _EPS = 1e-12
 
 
 def vector_norm(v: np.ndarray, keepdims: bool = False) -> np.ndarray:
-    """Euclidean norms of vectors along the last axis (a few components: 2, 3, 4), as
-    ``np.linalg.norm(v, axis=-1)`` bit for bit (the squares summed in its order, first to last,
-    which it keeps on so short an axis). Written out, it costs a third of ``np.linalg.norm`` on
-    arrays of many short vectors, whose reduction along the last axis runs row by row."""
+    """Euclidean norms of real float32 or float64 vectors along the last axis, for vectors of
+    one to seven components (the solver's 2, 3 and 4): ``np.linalg.norm(v, axis=-1)`` bit for
+    bit, the squares summed first to last as numpy sums fewer than eight (checked for the
+    installed numpy by ``tests/test_rotations.py``; from eight on numpy sums pairwise). Written
+    out, it skips the row-by-row reduction numpy runs along so short a last axis, which costs
+    more than the arithmetic on arrays of many vectors."""
     v = np.asarray(v)
     squares = v[..., 0] * v[..., 0]
     for k in range(1, v.shape[-1]):

@@ -4,7 +4,7 @@ import pytest
 
 from pipeline.config import build, compose
 from pipeline.robots.config import RobotConfig
-from pipeline.robots.kinematics import Kinematics
+from pipeline.robots.kinematics import Kinematics, point_jacobians
 from pipeline.robots.model import load_robot, mujoco_qpos
 from pipeline.rotations import quat_normalize
 
@@ -111,6 +111,9 @@ def test_point_jacobians_match_finite_differences(robot):
         shifted[:, k] += eps
         assert np.abs((kin.points(shifted) - pos) / eps - world[..., k]).max() < 1e-5
     assert np.array_equal(world[..., 3:], jac[..., 3:])
+    # the points and the stacks are of the same frames: one frame of points is not broadcast
+    with pytest.raises(ValueError, match="1 frames of points for 3 joint stacks"):
+        point_jacobians(kin.joint_jacobians(kin._placements(q)), pos[:1])
 
 
 def test_g1_layouts_23_and_29_carry_the_same_motion():

@@ -124,3 +124,5 @@ def test_vector_norm_is_numpy_s_bit_for_bit(rng, components):
     kept = R.vector_norm(v[0], keepdims=True)
     assert kept.shape == (7, 1) and np.array_equal(kept, np.linalg.norm(v[0], axis=-1, keepdims=True))
     assert np.array_equal(R.vector_norm(v.astype(np.float32)), np.linalg.norm(v.astype(np.float32), axis=-1))
+    strided = np.concatenate([v, v], axis=-1)[..., 1:components + 1]  # as quat_to_rotvec's q[..., 1:]
+    assert np.array_equal(R.vector_norm(strided), np.linalg.norm(strided, axis=-1))

@@ -151,14 +151,14 @@ class FrameSystems:
         out, multipliers = step.copy(), np.zeros_like(step)
         if not len(frames):
             return out, multipliers
-        system, rhs, fixed, values = (FrameSystems(self.matrices[frames]), rhs[frames], fixed[frames],
-                                      values[frames])
-        at_values = np.where(fixed, values, 0.0)
-        reduced = np.where(fixed[:, :, None] | fixed[:, None, :], np.eye(rhs.shape[-1]), system.matrices)
-        moved = np.where(fixed, values, rhs - system.multiply(at_values))
-        solved = np.where(fixed, values, np.linalg.solve(reduced, moved[..., None])[..., 0])
+        system = FrameSystems(self.matrices[frames])
+        frame_rhs, frame_fixed, frame_values = rhs[frames], fixed[frames], values[frames]
+        at_values = np.where(frame_fixed, frame_values, 0.0)
+        reduced = np.where(frame_fixed[:, :, None] | frame_fixed[:, None, :], np.eye(rhs.shape[-1]), system.matrices)
+        moved = np.where(frame_fixed, frame_values, frame_rhs - system.multiply(at_values))
+        solved = np.where(frame_fixed, frame_values, np.linalg.solve(reduced, moved[..., None])[..., 0])
         out[frames] = solved
-        multipliers[frames] = np.where(fixed, system.multiply(solved) - rhs, 0.0)
+        multipliers[frames] = np.where(frame_fixed, system.multiply(solved) - frame_rhs, 0.0)
         return out, multipliers
 
 

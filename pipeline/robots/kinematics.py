@@ -37,11 +37,14 @@ if TYPE_CHECKING:  # model.py uses point_jacobians below
 
 def point_jacobians(stacks: np.ndarray, points: np.ndarray) -> np.ndarray:
     """World Jacobians (T, P, 3, c) of points (T, P, 3, world, m) from joint Jacobian stacks
-    (T, 6, c) (Pinocchio's WORLD ``data.J``: the velocity of the point at the world origin,
-    then the angular velocity): ``J_lin - p x J_ang = [I | -[p]x] J``, the points' (3, 6)
-    levers stacked per frame, (3 P, 6), times the frame's stack: one product per frame (not
-    per point, whose tiny products cost more in their loop than in arithmetic), in C order and
-    the stacks' dtype. Not masked: a column off a point's chain is whatever the stack holds."""
+    (T, 6, c) of the same T frames (Pinocchio's WORLD ``data.J``: the velocity of the point at
+    the world origin, then the angular velocity): ``J_lin - p x J_ang = [I | -[p]x] J``, the
+    points' (3, 6) levers stacked per frame, (3 P, 6), times the frame's stack: one product
+    per frame (not per point, whose tiny products cost more in their loop than in arithmetic;
+    with numpy's OpenBLAS the two give the same bits), in C order and the stacks' dtype. Not
+    masked: a column off a point's chain is whatever the stack holds."""
+    if len(stacks) != len(points):
+        raise ValueError(f"point_jacobians: {len(points)} frames of points for {len(stacks)} joint stacks")
     p = points.astype(stacks.dtype)
     lever = np.zeros(p.shape[:2] + (3, 6), dtype=stacks.dtype)
     lever[..., 0, 0] = lever[..., 1, 1] = lever[..., 2, 2] = 1.0
