@@ -98,7 +98,7 @@ stages:
     do:
       cmd: python -m stages.robot_model ${hydra} robot_name=${key}
       deps:
-        - ${item.mjcf}
+        - ${item.model_dir}   # the folder of the MJCF and every file it loads (the stage checks)
         - stages/robot_model.py
         - pipeline/robots/model_files.py
         - pipeline/robots/model.py

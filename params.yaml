@@ -62,17 +62,20 @@ catalog:
         ground_level: lowest
     robot_g1:
       description: Unitree G1, 23 DoF (wrist joints removed), MJCF with meshes.
+      model_dir: ../shared/robots/g1
       path: ../shared/robots/g1/custom.xml
       format: mjcf
       license: Apache-2.0 (PHUMA repository); meshes by Unitree
     robot_g1_29dof:
       description: Unitree G1, all 29 DoF, as mjlab trains it (mjlab 1.6.0 g1.xml;
         no actuators, no heel/toe bodies).
+      model_dir: ../shared/robots/g1_29dof
       path: ../shared/robots/g1_29dof/g1.xml
       format: mjcf
       license: Apache-2.0 (mjlab); meshes by Unitree
     robot_h1_2:
       description: Unitree H1-2 without hands, 27 DoF, MJCF with meshes.
+      model_dir: ../shared/robots/h1_2
       path: ../shared/robots/h1_2/custom.xml
       format: mjcf
       license: Apache-2.0 (PHUMA repository); meshes by Unitree
@@ -427,6 +430,7 @@ robots:
   g1:
     name: g1
     mjcf: ../shared/robots/g1/custom.xml
+    model_dir: ../shared/robots/g1
     limit_factor: 0.98
     default_root_height: 0.785
     velocity_limits:
@@ -611,6 +615,7 @@ robots:
   h1_2:
     name: h1_2
     mjcf: ../shared/robots/h1_2/custom.xml
+    model_dir: ../shared/robots/h1_2
     limit_factor: 0.98
     default_root_height: 1.02
     pin_bounds: true
@@ -824,6 +829,7 @@ robots:
   g1_29dof:
     name: g1_29dof
     mjcf: ../shared/robots/g1_29dof/g1.xml
+    model_dir: ../shared/robots/g1_29dof
     limit_factor: 0.98
     default_root_height: 0.785
     velocity_limits:

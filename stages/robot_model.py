@@ -7,9 +7,10 @@ folder. The shape fit, the retargeting, the export and the motion library, which
 model's kinematics, depend on ``xml.json``; training and evaluation (which simulate the robot)
 and the previews (which draw its meshes) on both: an edit to the model's dynamics or meshes can
 leave every retargeted motion byte for byte the same, and would otherwise rerun no training.
-DVC reruns this stage when the MJCF file itself changes (its dependency); after editing only an
-included file or an asset, force it (DVC's ``-f`` with this stage's name), and what depends on
-the part that changed follows.
+The stage depends on the robot's ``model_dir``, the folder that holds the MJCF and every file it
+includes or loads, so DVC reruns it after an edit to any of them (or to another file there: the
+fingerprint then stays the same and nothing after it reruns). A model with a file outside
+``model_dir`` is refused, naming the file: DVC would not see that file's edits.
 """
 
 from __future__ import annotations
@@ -19,15 +20,25 @@ from omegaconf import DictConfig
 
 from pipeline.io.parquet import write_json
 from pipeline.robots.model import mjcf_path
-from pipeline.robots.model_files import fingerprint, model_asset_files, model_xml_files
+from pipeline.robots.model_files import files_outside, fingerprint, model_asset_files, model_xml_files
 from stages._common import HYDRA, dataset_path, log, require_robot, robot_config
 
 
 @hydra.main(**HYDRA)
 def main(cfg: DictConfig) -> None:
     name = require_robot(cfg)
-    mjcf = mjcf_path(robot_config(cfg, name))
+    robot = robot_config(cfg, name)
+    mjcf = mjcf_path(robot)
     xml, assets = model_xml_files(mjcf), model_asset_files(mjcf)
+    if robot.model_dir is None:
+        raise ValueError(f"robot {name}: give `model_dir`, the folder that holds its MJCF ({mjcf}) and every "
+                         f"file it loads (robot_model@{name} depends on it)")
+    outside = files_outside(xml + assets, robot.model_dir)
+    if outside:
+        raise ValueError(f"robot {name}: {len(outside)} file(s) its model loads lie outside its model_dir "
+                         f"{robot.model_dir} ({', '.join(map(str, outside[:3]))}), so DVC would not rerun "
+                         f"robot_model@{name} after editing them: set robots.{name}.model_dir to a folder "
+                         f"that holds them all")
     out = dataset_path(cfg, "robot_models") / f"robot={name}"
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "xml.json", {"robot": name, "files": fingerprint(xml, mjcf.parent)})

@@ -206,26 +206,35 @@ def test_the_learning_stages_rerun_for_their_own_settings(demo, tmp_path_factory
 
 
 def test_an_edited_robot_mesh_reruns_what_simulates_or_draws_it(demo, tmp_path_factory):
-    """The G1's model in a folder of its own (the shared one's files linked, one mesh copied):
-    once DVC has recorded it (``dvc commit``, nothing rerun), an edit to that mesh alone leaves
-    every stage up to date (no stage depends on a mesh file itself, as the README says), and
-    ``robot_model@g1`` forced then finds the asset fingerprint changed: the G1's training,
-    evaluation and the previews are out of date; its shape fit, retargeting, export and motion
-    library (the model's kinematics, ``xml.json``) are not, nor any H1-2 stage."""
+    """The G1's model in a folder of its own (the shared one's files linked, one mesh copied),
+    named by one override (``model_dir``; the MJCF's path follows it): once DVC has recorded it
+    (``dvc commit``, nothing rerun), an edit to a file of that folder the model does not load
+    (``scene.xml``) reruns ``robot_model@g1`` alone, whose fingerprint stays byte for byte the
+    same, so nothing after it reruns; an edit to one mesh reruns it and finds the asset
+    fingerprint changed: the G1's training, evaluation and the previews are out of date; its
+    shape fit, retargeting, export and motion library (the model's kinematics, ``xml.json``)
+    are not, nor any H1-2 stage."""
     repo = clone(tmp_path_factory, demo[0], "robot-model")
     env = demo[1]
     model = linked_model_copy(SHARED / "robots" / "g1", tmp_path_factory.mktemp("g1-model"), {"pelvis.STL"})
-    run(f'make repro S="catalog.datasets.robot_g1.path={model}/custom.xml" T="settings robot_model@g1"', repo, env)
+    run(f'make repro S="catalog.datasets.robot_g1.model_dir={model}" T="settings robot_model@g1"', repo, env)
     run('make dvc ARGS="commit -f"', repo, env)
+    assert _changed_stages(repo, env) == set()
+    fingerprints = repo / "data" / "synthetic" / "robot_models" / "robot=g1"
+    xml, assets = (fingerprints / "xml.json").read_bytes(), (fingerprints / "assets.json").read_bytes()
+    scene = model / "scene.xml"
+    scene.write_text(scene.read_text() + "<!-- edited -->\n")
+    assert _changed_stages(repo, env) == {"robot_model@g1"}
+    out = run('make dvc ARGS="repro robot_model@g1"', repo, env)
+    assert ran_stages(out) == {"robot_model@g1"}, out
+    assert (fingerprints / "xml.json").read_bytes() == xml and (fingerprints / "assets.json").read_bytes() == assets
     assert _changed_stages(repo, env) == set()
     mesh = model / "meshes" / "pelvis.STL"
     mesh.write_bytes(b"edited".ljust(80) + mesh.read_bytes()[80:])  # the binary-STL header
-    assert _changed_stages(repo, env) == set()
-    fingerprints = repo / "data" / "synthetic" / "robot_models" / "robot=g1"
-    xml = (fingerprints / "xml.json").read_bytes()
-    out = run('make dvc ARGS="repro -f robot_model@g1"', repo, env)
+    assert _changed_stages(repo, env) == {"robot_model@g1"}
+    out = run('make dvc ARGS="repro robot_model@g1"', repo, env)
     assert ran_stages(out) == {"robot_model@g1"}, out
-    assert (fingerprints / "xml.json").read_bytes() == xml
+    assert (fingerprints / "xml.json").read_bytes() == xml and (fingerprints / "assets.json").read_bytes() != assets
     changed = _changed_stages(repo, env)
     assert {"train_teacher@g1", "distill_student@g1", "evaluate_tracking@g1", "previews"} <= changed, changed
     kinematic = {f"{stage}@g1" for stage in ("shape", "retarget", "export", "motion_library")}

@@ -4,6 +4,8 @@ models written here, includes found beside the including file, height fields in 
 folder and stripped paths are followed as MuJoCo follows them; the fingerprint changes exactly
 where a file changed."""
 
+import json
+import re
 import struct
 from pathlib import Path
 
@@ -11,8 +13,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from pipeline.robots.model_files import fingerprint, model_asset_files, model_xml_files
+from pipeline.robots.model_files import files_outside, fingerprint, model_asset_files, model_xml_files
 from tests.conftest import SHARED
+from tests.test_faults import stage
 
 ROBOTS = SHARED / "robots"
 
@@ -83,6 +86,9 @@ def test_includes_height_fields_and_stripped_paths_are_found_as_mujoco_finds_the
     listed = model_asset_files(main)
     assert [p.relative_to(tmp_path) for p in listed] == [Path("assets/floor.bin"), Path("assets/skin.png"), Path("assets/tet.stl")]
     assert sorted(fingerprint(listed, robot)) == ["../assets/floor.bin", "../assets/skin.png", "../assets/tet.stl"]
+    everything = model_xml_files(main) + listed
+    assert files_outside(everything, robot) == listed and files_outside(everything, tmp_path) == []
+    assert files_outside(everything, tmp_path / "rob") == everything  # a folder, not a name's prefix
     (parts / "inner" / "body.xml").unlink()
     with pytest.raises(ValueError, match=r"included file 'inner/body\.xml' not found"):
         model_xml_files(main)
@@ -138,3 +144,30 @@ def test_the_fingerprint_changes_where_a_file_changed(tmp_path):
     mesh.unlink()
     with pytest.raises(ValueError, match=r"asset file '.*pelvis\.STL' not found"):
         model_asset_files(scene)
+
+
+def test_robot_model_refuses_a_model_dir_that_does_not_hold_every_file(tmp_path):
+    """The G1's model with its meshes moved beside its folder (``meshdir="../g1_meshes"``):
+    ``robot_model@g1`` with ``model_dir`` the MJCF's folder is refused, naming a mesh and the
+    fix, and writes nothing; with ``model_dir`` the folder above both it writes the
+    fingerprint, names relative to the MJCF's folder."""
+    model = linked_model_copy(ROBOTS / "g1", tmp_path / "g1", set())
+    (model / "meshes").rename(tmp_path / "g1_meshes")
+    custom = model / "custom.xml"
+    custom.write_text(custom.read_text().replace('meshdir="meshes"', 'meshdir="../g1_meshes"', 1))
+    data = tmp_path / "data"
+
+    def robot_model(model_dir: Path):
+        return stage("robot_model", data, "robot_name=g1", f"catalog.datasets.robot_g1.model_dir={model_dir}",
+                     f"catalog.datasets.robot_g1.path={custom}")
+
+    refused = robot_model(model)
+    assert refused.returncode != 0
+    assert re.search(r"robot g1: \d+ file\(s\) its model loads lie outside its model_dir .*g1_meshes/\w+\.STL"
+                     r".*set robots\.g1\.model_dir to a folder that holds them all", refused.stderr), refused.stderr
+    fingerprints = data / "robot_models" / "robot=g1"
+    assert not fingerprints.exists()
+    accepted = robot_model(tmp_path)
+    assert accepted.returncode == 0, accepted.stderr
+    assets = json.loads((fingerprints / "assets.json").read_text())["files"]
+    assert "../g1_meshes/pelvis.STL" in assets and all(name.startswith("../g1_meshes/") for name in assets)

@@ -53,6 +53,9 @@ class RobotConfig:
     feet: dict[str, str]
     mjcf: str | None = None
     robot_description: str | None = None
+    # the folder holding the MJCF and every file it loads (includes, meshes, textures): the DVC
+    # dependency of robot_model@<robot>, so that an edit to any of them reruns it
+    model_dir: str | None = None
     limit_factor: float = 0.98
     velocity_limits: dict[str, float] = field(default_factory=dict)
     default_pose: dict[str, float] = field(default_factory=dict)

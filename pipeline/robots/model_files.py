@@ -83,6 +83,14 @@ def model_asset_files(mjcf: str | Path) -> list[Path]:
     return sorted(assets)
 
 
+def files_outside(files: list[Path], folder: str | Path) -> list[Path]:
+    """The files of ``files`` (absolute, as :func:`model_xml_files` and
+    :func:`model_asset_files` give them) that do not lie under ``folder``, compared by their
+    normalised absolute names (symbolic links not followed)."""
+    root = _absolute(folder)
+    return [path for path in files if not path.is_relative_to(root)]
+
+
 def fingerprint(files: list[Path], root: str | Path) -> dict[str, str]:
     """The sha256 of each of ``files``, by its path relative to the folder ``root`` (``..``
     for a file outside it): the names stay the same wherever the model's folders are moved
