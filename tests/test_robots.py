@@ -185,3 +185,36 @@ def test_joint_jacobians_from_placements_are_pinocchio_s(robot):
     for t in range(len(q)):
         pin.computeJointJacobians(robot.model, data, q[t])
         assert np.abs(ours[t] - data.J).max() < 1e-12
+
+
+def _attached_arm(folder):
+    """A torso with a free joint and a waist hinge, and an arm model (its own file, one hinge
+    ``elbow``) attached to it with ``<model>`` and ``<attach>``; MuJoCo compiles it."""
+    (folder / "arm").mkdir(parents=True)
+    (folder / "arm" / "arm.xml").write_text(
+        '<mujoco><worldbody><body name="forearm"><joint name="elbow" type="hinge" range="-1 1"/>'
+        '<geom size="0.05" mass="1"/></body></worldbody></mujoco>')
+    robot = folder / "robot.xml"
+    robot.write_text(
+        '<mujoco><asset><model name="arm" file="arm/arm.xml"/></asset><worldbody>'
+        '<body name="torso"><freejoint/><geom size="0.1" mass="5"/>'
+        '<body name="chest"><joint name="waist" type="hinge" range="-1 1"/><geom size="0.1" mass="1"/>'
+        '<attach model="arm" body="forearm" prefix="left_"/></body></body></worldbody></mujoco>')
+    assert mujoco.MjModel.from_xml_path(str(robot)).njnt == 3
+    return robot
+
+
+def test_a_model_whose_joints_pinocchio_does_not_read_is_refused(tmp_path):
+    """Pinocchio's MJCF parser skips an attached model: its hinge would be missing from the
+    retargeting and present in the simulation. Loading the robot is refused, naming the joint;
+    the model's file list refuses the ``<model>`` element, naming the file."""
+    from pipeline.robots.model_files import model_xml_files
+
+    robot = _attached_arm(tmp_path)
+    config = build(RobotConfig, {"name": "armed", "mjcf": str(robot), "points": {"torso": {"link": "torso"}},
+                                 "keypoints": {}, "bones": [], "feet": {}, "velocity_limits": {"default": 10.0}})
+    with pytest.raises(ValueError, match=r"robot armed: MuJoCo reads 2 joints below the root .*Pinocchio's MJCF "
+                                         r"parser 1 \(missing: \['left_elbow'\]\)"):
+        load_robot(config)
+    with pytest.raises(ValueError, match=r"it attaches the model file 'arm/arm\.xml' \(<model>, <attach>\)"):
+        model_xml_files(robot)

@@ -13,6 +13,7 @@ import importlib
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pinocchio as pin
 
@@ -119,6 +120,20 @@ def _point_moves(model: pin.Model, point_joints: np.ndarray, offsets: np.ndarray
     return chain & moved
 
 
+def _require_mujoco_joints(robot: str, path: Path, names: tuple[str, ...]) -> None:
+    """Refuse a model whose joints below the root MuJoCo and Pinocchio read differently:
+    Pinocchio's MJCF parser skips some of MuJoCo's composition features (``<attach>``, for one),
+    and the robot would then be retargeted without the joints it leaves out and simulated with
+    them. Compared are the count and the names (MuJoCo's parse, ``MjSpec``, no compilation)."""
+    joints = [j.name for j in mujoco.MjSpec.from_file(str(path)).joints if j.type != mujoco.mjtJoint.mjJNT_FREE]
+    missing = sorted(set(filter(None, joints)) - set(names))
+    if len(joints) != len(names) or missing:
+        raise ValueError(f"robot {robot}: MuJoCo reads {len(joints)} joints below the root of {path}, Pinocchio's "
+                         f"MJCF parser {len(names)} (missing: {missing or 'unnamed joints'}), so it would be "
+                         f"retargeted without joints it is simulated with: write the model without the MJCF "
+                         f"features Pinocchio's parser skips (<attach>, for one)")
+
+
 def load_robot(config: RobotConfig) -> RobotModel:
     """Build the Pinocchio model (free base) from the MJCF and resolve the correspondences."""
     path = mjcf_path(config)
@@ -128,6 +143,7 @@ def load_robot(config: RobotConfig) -> RobotModel:
     names = tuple(model.names[j] for j in range(2, model.njoints))
     if any(model.joints[j].nq != 1 for j in range(2, model.njoints)):
         raise ValueError(f"robot {config.name}: only hinge/slide joints are supported below the root")
+    _require_mujoco_joints(config.name, path, names)
     factor = config.limit_factor
     lower = factor * np.asarray(model.lowerPositionLimit[7:], dtype=np.float64)
     upper = factor * np.asarray(model.upperPositionLimit[7:], dtype=np.float64)

@@ -36,6 +36,10 @@ def _includes(path: Path, root: Path, seen: set[Path]) -> list[Path]:
     except (OSError, ElementTree.ParseError) as error:
         raise ValueError(f"robot model {path}: cannot read it as XML ({error})") from error
     found = [path]
+    for element in tree.iter("model"):
+        raise ValueError(f"robot model {path}: it attaches the model file {element.get('file')!r} (<model>, "
+                         f"<attach>), which the pipeline does not follow (nor does Pinocchio's MJCF parser): "
+                         f"write the robot as one MJCF, its parts included with <include>")
     for element in tree.iter("include"):
         name = element.get("file")
         if not name:
