@@ -204,6 +204,19 @@ def _attached_arm(folder):
     return robot
 
 
+def test_a_model_without_a_floating_base_is_refused_with_the_fix(tmp_path):
+    """A robot whose root body is fixed to the world (no free joint, as many converted URDFs
+    are) is refused, naming its file and the fix."""
+    robot = tmp_path / "fixed.xml"
+    robot.write_text('<mujoco><worldbody><body name="torso"><joint name="waist" type="hinge" range="-1 1"/>'
+                     '<geom size="0.1" mass="1"/></body></worldbody></mujoco>')
+    config = build(RobotConfig, {"name": "fixed", "mjcf": str(robot), "points": {"torso": {"link": "torso"}},
+                                 "keypoints": {}, "bones": [], "feet": {}, "velocity_limits": {"default": 10.0}})
+    with pytest.raises(ValueError, match=r"robot fixed: the root body of .*fixed\.xml has no free joint.*add "
+                                         r"<freejoint/> to that body"):
+        load_robot(config)
+
+
 def test_a_model_whose_joints_pinocchio_does_not_read_is_refused(tmp_path):
     """Pinocchio's MJCF parser skips an attached model: its hinge would be missing from the
     retargeting and present in the simulation. Loading the robot is refused, naming the joint;

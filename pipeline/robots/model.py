@@ -139,7 +139,8 @@ def load_robot(config: RobotConfig) -> RobotModel:
     path = mjcf_path(config)
     model = pin.buildModelFromMJCF(str(path))
     if model.joints[1].shortname() != "JointModelFreeFlyer":
-        raise ValueError(f"robot {config.name}: the MJCF root body has no free joint")
+        raise ValueError(f"robot {config.name}: the root body of {path} has no free joint: retargeting and "
+                         f"simulation need a floating base, so add <freejoint/> to that body")
     names = tuple(model.names[j] for j in range(2, model.njoints))
     if any(model.joints[j].nq != 1 for j in range(2, model.njoints)):
         raise ValueError(f"robot {config.name}: only hinge/slide joints are supported below the root")
