@@ -59,12 +59,15 @@ test: setup caches
 	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python -m pytest -n 2 --dist load --maxschedchunk 1
 
 shared: setup
+	python -m stages.compose --check dataset=shared $(S)
 	dvc exp run -S dataset=shared $(SETTINGS) $(T)
 
 exp: setup
+	python -m stages.compose --check $(S)
 	dvc exp run $(SETTINGS) $(T)
 
 queue: setup
+	python -m stages.compose --check
 	dvc exp run --queue $(SETTINGS)
 	dvc exp run --run-all
 

@@ -62,19 +62,19 @@ datasets:
   # outside it: DVC would not see that file's edits).
   robot_g1:
     description: Unitree G1, 23 DoF (wrist joints removed), MJCF with meshes.
-    model_dir: ${...roots.shared}/robots/g1   # holds the MJCF and every file it loads
+    model_dir: ${...roots.shared}/robots/g1
     path: ${.model_dir}/custom.xml
     format: mjcf
     license: Apache-2.0 (PHUMA repository); meshes by Unitree
   robot_g1_29dof:
     description: Unitree G1, all 29 DoF, as mjlab trains it (mjlab 1.6.0 g1.xml; no actuators, no heel/toe bodies).
-    model_dir: ${...roots.shared}/robots/g1_29dof   # holds the MJCF and every file it loads
+    model_dir: ${...roots.shared}/robots/g1_29dof
     path: ${.model_dir}/g1.xml
     format: mjcf
     license: Apache-2.0 (mjlab); meshes by Unitree
   robot_h1_2:
     description: Unitree H1-2 without hands, 27 DoF, MJCF with meshes.
-    model_dir: ${...roots.shared}/robots/h1_2   # holds the MJCF and every file it loads
+    model_dir: ${...roots.shared}/robots/h1_2
     path: ${.model_dir}/custom.xml
     format: mjcf
     license: Apache-2.0 (PHUMA repository); meshes by Unitree

@@ -10,10 +10,15 @@ leave every retargeted motion byte for byte the same, and would otherwise rerun 
 The stage depends on the robot's ``model_dir``, the folder that holds the MJCF and every file it
 includes or loads, so DVC reruns it after an edit to any of them (or to another file there: the
 fingerprint then stays the same and nothing after it reruns). A model with a file outside
-``model_dir`` is refused, naming the file: DVC would not see that file's edits.
+``model_dir``, or in a folder linked into it (DVC's walk does not enter those; linked files it
+reads), is refused, naming the file: DVC would not see that file's edits; so is a ``model_dir``
+that holds this stage's own outputs.
 """
 
 from __future__ import annotations
+
+import os
+from pathlib import Path
 
 import hydra
 from omegaconf import DictConfig
@@ -36,10 +41,13 @@ def main(cfg: DictConfig) -> None:
     outside = files_outside(xml + assets, robot.model_dir)
     if outside:
         raise ValueError(f"robot {name}: {len(outside)} file(s) its model loads lie outside its model_dir "
-                         f"{robot.model_dir} ({', '.join(map(str, outside[:3]))}), so DVC would not rerun "
-                         f"robot_model@{name} after editing them: set robots.{name}.model_dir to a folder "
-                         f"that holds them all")
+                         f"{robot.model_dir}, or in a folder linked into it ({', '.join(map(str, outside[:3]))}), "
+                         f"so DVC would not rerun robot_model@{name} after editing them: set "
+                         f"robots.{name}.model_dir to a folder that holds them all (linked files are fine)")
     out = dataset_path(cfg, "robot_models") / f"robot={name}"
+    if Path(os.path.realpath(out)).is_relative_to(os.path.realpath(robot.model_dir)):
+        raise ValueError(f"robot {name}: its model_dir {robot.model_dir} holds this stage's own output {out}, "
+                         f"which DVC would then find changed after every run: give the folder of the model alone")
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "xml.json", {"robot": name, "files": fingerprint(xml, mjcf.parent)})
     write_json(out / "assets.json", {"robot": name, "files": fingerprint(assets, mjcf.parent)})

@@ -13,7 +13,9 @@ each of its stages made the lock grow with robots times stages and every stage's
 slower. Each file holds the resolved settings of its part of the composition (keys sorted), so
 a changed setting reruns this stage first and then the stages of what changed:
 
-* one robot's file: that robot's stages; ``sources.json``: those that read the configured
+* one robot's file (its settings without ``model_dir``, which names the folder ``robot_model``
+  watches: a model edit reruns what it changes through the model's fingerprint): that robot's
+  stages; ``sources.json``: those that read the configured
   sources; ``readers.json``: the shape fits, which fit a body model only when some source
   holds SMPL parameters, so a source added or removed with a reader already in use reruns no
   fit; any of them: the stages over every robot, which depend on the whole ``settings`` folder;
@@ -44,7 +46,9 @@ def main(cfg: DictConfig) -> None:
     for folder in (out, train_out):
         folder.mkdir(parents=True, exist_ok=True)
     for name in sorted(cfg.robots):
-        write_json(out / f"robot={name}.json", plain(cfg.robots[name]))
+        robot = plain(cfg.robots[name])
+        robot.pop("model_dir", None)  # which folder robot_model watches, not the model (its fingerprint is)
+        write_json(out / f"robot={name}.json", robot)
     write_json(out / "sources.json", plain(cfg.sources))
     write_json(out / "readers.json", sorted({str(source.read.reader) for source in cfg.sources.values()}))
     train = plain(cfg.train)

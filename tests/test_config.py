@@ -4,7 +4,7 @@ import yaml
 from pipeline.config import build
 from pipeline.curation.curate import CurationConfig
 from pipeline.synthetic import SyntheticConfig
-from stages.compose import composed_params
+from stages.compose import composed_params, main as compose_main
 from tests.conftest import ROOT
 
 
@@ -43,3 +43,17 @@ def test_a_source_s_own_curation_settings_override_the_defaults(tmp_path):
     level = {s: curate_tasks(cfg, s, [tmp_path / "in.parquet"], tmp_path, tmp_path)[0].config.ground_level
              for s in ("holosoma_climb", "cmu_bvh")}
     assert level == {"holosoma_climb": "lowest", "cmu_bvh": "majority"}
+
+
+@pytest.mark.parametrize("unset", ["robots.h1_2.model_dir=null", "robots.g1.mjcf=null"])
+def test_a_robot_path_dvc_depends_on_left_unset_is_refused_before_dvc_runs(unset):
+    """DVC fails every command with an unexpected error on a null path in a stage's
+    dependencies: the composition refuses it, naming the robot and the key, and writes no
+    ``params.yaml``; ``--check`` on the plain composition accepts it and writes nothing."""
+    params = ROOT / "params.yaml"
+    before = params.stat().st_mtime_ns
+    robot, key = unset.split("=")[0].split(".")[1:]
+    with pytest.raises(SystemExit, match=rf"robot {robot}: `{key}` is not set, and the DVC stages depend on it"):
+        compose_main([unset])
+    compose_main(["--check"])
+    assert params.stat().st_mtime_ns == before

@@ -220,6 +220,8 @@ def test_an_edited_robot_mesh_reruns_what_simulates_or_draws_it(demo, tmp_path_f
     run(f'make repro S="catalog.datasets.robot_g1.model_dir={model}" T="settings robot_model@g1"', repo, env)
     run('make dvc ARGS="commit -f"', repo, env)
     assert _changed_stages(repo, env) == set()
+    settings = json.loads((repo / "data" / "synthetic" / "settings" / "robot=g1.json").read_text())
+    assert settings["mjcf"] == f"{model}/custom.xml" and "model_dir" not in settings  # the model, not what is watched
     fingerprints = repo / "data" / "synthetic" / "robot_models" / "robot=g1"
     xml, assets = (fingerprints / "xml.json").read_bytes(), (fingerprints / "assets.json").read_bytes()
     scene = model / "scene.xml"

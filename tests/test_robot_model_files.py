@@ -7,6 +7,7 @@ where a file changed."""
 import json
 import re
 import struct
+import subprocess
 from pathlib import Path
 
 import mujoco
@@ -146,18 +147,35 @@ def test_the_fingerprint_changes_where_a_file_changed(tmp_path):
         model_asset_files(scene)
 
 
+def test_files_in_a_linked_folder_lie_outside_linked_files_do_not(tmp_path):
+    """DVC's walk of a folder reads linked files but does not enter linked folders: the G1's
+    model with each file linked lies inside its folder; with its mesh folder linked, every mesh
+    lies outside (its edits would go unseen) and the XML files inside."""
+    files = linked_model_copy(ROBOTS / "g1", tmp_path / "linked_files", set())
+    assert files_outside(_files(files / "custom.xml"), files) == []
+    folder = tmp_path / "linked_folder"
+    folder.mkdir()
+    (folder / "custom.xml").write_bytes((ROBOTS / "g1" / "custom.xml").read_bytes())
+    (folder / "meshes").symlink_to(ROBOTS / "g1" / "meshes", target_is_directory=True)
+    listed = _files(folder / "custom.xml")
+    meshes = [path for path in listed if path.parent.name == "meshes"]
+    assert len(meshes) > 10 and files_outside(listed, folder) == meshes
+
+
 def test_robot_model_refuses_a_model_dir_that_does_not_hold_every_file(tmp_path):
     """The G1's model with its meshes moved beside its folder (``meshdir="../g1_meshes"``):
     ``robot_model@g1`` with ``model_dir`` the MJCF's folder is refused, naming a mesh and the
-    fix, and writes nothing; with ``model_dir`` the folder above both it writes the
-    fingerprint, names relative to the MJCF's folder."""
-    model = linked_model_copy(ROBOTS / "g1", tmp_path / "g1", set())
-    (model / "meshes").rename(tmp_path / "g1_meshes")
+    fix, and writes nothing; so is a ``model_dir`` that holds the stage's own outputs; with
+    ``model_dir`` the folder above the model's two folders alone it writes the fingerprint,
+    names relative to the MJCF's folder."""
+    models = tmp_path / "models"
+    model = linked_model_copy(ROBOTS / "g1", models / "g1", set())
+    (model / "meshes").rename(models / "g1_meshes")
     custom = model / "custom.xml"
     custom.write_text(custom.read_text().replace('meshdir="meshes"', 'meshdir="../g1_meshes"', 1))
     data = tmp_path / "data"
 
-    def robot_model(model_dir: Path):
+    def robot_model(model_dir: Path) -> subprocess.CompletedProcess:
         return stage("robot_model", data, "robot_name=g1", f"catalog.datasets.robot_g1.model_dir={model_dir}",
                      f"catalog.datasets.robot_g1.path={custom}")
 
@@ -167,7 +185,12 @@ def test_robot_model_refuses_a_model_dir_that_does_not_hold_every_file(tmp_path)
                      r".*set robots\.g1\.model_dir to a folder that holds them all", refused.stderr), refused.stderr
     fingerprints = data / "robot_models" / "robot=g1"
     assert not fingerprints.exists()
-    accepted = robot_model(tmp_path)
+    refused = robot_model(tmp_path)
+    assert refused.returncode != 0
+    assert re.search(r"robot g1: its model_dir \S+ holds this stage's own output \S+robot_models/robot=g1",
+                     refused.stderr), refused.stderr
+    assert not fingerprints.exists()
+    accepted = robot_model(models)
     assert accepted.returncode == 0, accepted.stderr
     assets = json.loads((fingerprints / "assets.json").read_text())["files"]
     assert "../g1_meshes/pelvis.STL" in assets and all(name.startswith("../g1_meshes/") for name in assets)

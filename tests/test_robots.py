@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import mujoco
 import numpy as np
 import pytest
@@ -187,7 +189,7 @@ def test_joint_jacobians_from_placements_are_pinocchio_s(robot):
         assert np.abs(ours[t] - data.J).max() < 1e-12
 
 
-def _attached_arm(folder):
+def _attached_arm(folder: Path) -> Path:
     """A torso with a free joint and a waist hinge, and an arm model (its own file, one hinge
     ``elbow``) attached to it with ``<model>`` and ``<attach>``; MuJoCo compiles it."""
     (folder / "arm").mkdir(parents=True)
@@ -204,17 +206,24 @@ def _attached_arm(folder):
     return robot
 
 
-def test_a_model_without_a_floating_base_is_refused_with_the_fix(tmp_path):
-    """A robot whose root body is fixed to the world (no free joint, as many converted URDFs
-    are) is refused, naming its file and the fix."""
+def _config(name: str, mjcf) -> RobotConfig:
+    """A robot of ``mjcf`` with one point on its ``torso`` and nothing to retarget."""
+    return build(RobotConfig, {"name": name, "mjcf": str(mjcf), "points": {"torso": {"link": "torso"}},
+                               "keypoints": {}, "bones": [], "feet": {}, "velocity_limits": {"default": 10.0}})
+
+
+@pytest.mark.parametrize("root", ["", '<body name="leg"><joint name="knee" type="hinge" range="-1 1"/>'
+                                      '<geom size="0.05" mass="1"/></body>'])
+def test_a_model_without_a_floating_base_is_refused_with_the_fix(tmp_path, root):
+    """A robot whose root body is fixed to the world (no joint on it, as in many converted
+    URDFs), with a hinged child or with no joint at all, is refused, naming its file and the
+    fix."""
     robot = tmp_path / "fixed.xml"
-    robot.write_text('<mujoco><worldbody><body name="torso"><joint name="waist" type="hinge" range="-1 1"/>'
-                     '<geom size="0.1" mass="1"/></body></worldbody></mujoco>')
-    config = build(RobotConfig, {"name": "fixed", "mjcf": str(robot), "points": {"torso": {"link": "torso"}},
-                                 "keypoints": {}, "bones": [], "feet": {}, "velocity_limits": {"default": 10.0}})
+    robot.write_text(f'<mujoco><worldbody><body name="torso"><geom size="0.1" mass="1"/>{root}</body>'
+                     '</worldbody></mujoco>')
     with pytest.raises(ValueError, match=r"robot fixed: the root body of .*fixed\.xml has no free joint.*add "
                                          r"<freejoint/> to that body"):
-        load_robot(config)
+        load_robot(_config("fixed", robot))
 
 
 def test_a_model_whose_joints_pinocchio_does_not_read_is_refused(tmp_path):
@@ -224,10 +233,8 @@ def test_a_model_whose_joints_pinocchio_does_not_read_is_refused(tmp_path):
     from pipeline.robots.model_files import model_xml_files
 
     robot = _attached_arm(tmp_path)
-    config = build(RobotConfig, {"name": "armed", "mjcf": str(robot), "points": {"torso": {"link": "torso"}},
-                                 "keypoints": {}, "bones": [], "feet": {}, "velocity_limits": {"default": 10.0}})
     with pytest.raises(ValueError, match=r"robot armed: MuJoCo reads 2 joints below the root .*Pinocchio's MJCF "
-                                         r"parser 1 \(missing: \['left_elbow'\]\)"):
-        load_robot(config)
+                                         r"parser 1 \(MuJoCo's alone: \['left_elbow'\]; Pinocchio's alone: \[\]\)"):
+        load_robot(_config("armed", robot))
     with pytest.raises(ValueError, match=r"it attaches the model file 'arm/arm\.xml' \(<model>, <attach>\)"):
         model_xml_files(robot)

@@ -2,7 +2,7 @@
 # Point offsets are in the named link's frame (metres); see pipeline/robots/config.py.
 name: g1
 mjcf: ${catalog.datasets.robot_g1.path}       # or: robot_description: g1_mj_description
-model_dir: ${catalog.datasets.robot_g1.model_dir}   # the folder of the MJCF and every file it loads
+model_dir: ${catalog.datasets.robot_g1.model_dir}   # robot_model@<robot> depends on this folder
 limit_factor: 0.98
 default_root_height: 0.785
 velocity_limits:                              # rad/s

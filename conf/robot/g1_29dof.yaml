@@ -4,7 +4,7 @@
 # Point offsets are in the named link's frame (metres); see pipeline/robots/config.py.
 name: g1_29dof
 mjcf: ${catalog.datasets.robot_g1_29dof.path}
-model_dir: ${catalog.datasets.robot_g1_29dof.model_dir}   # the folder of the MJCF and every file it loads
+model_dir: ${catalog.datasets.robot_g1_29dof.model_dir}
 limit_factor: 0.98
 default_root_height: 0.785
 velocity_limits:                              # rad/s, mjlab's G1 constants (../shared/robots/README.md)

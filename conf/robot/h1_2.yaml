@@ -2,7 +2,7 @@
 # Point offsets are in the named link's frame (metres); see pipeline/robots/config.py.
 name: h1_2
 mjcf: ${catalog.datasets.robot_h1_2.path}     # or: robot_description: h1_2_mj_description
-model_dir: ${catalog.datasets.robot_h1_2.model_dir}   # the folder of the MJCF and every file it loads
+model_dir: ${catalog.datasets.robot_h1_2.model_dir}
 limit_factor: 0.98
 default_root_height: 1.02
 pin_bounds: true                              # the solver pins joints at their bounds (narrow ankle-roll and hip-yaw ranges)

@@ -13,7 +13,6 @@ import importlib
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import pinocchio as pin
 
@@ -122,23 +121,31 @@ def _point_moves(model: pin.Model, point_joints: np.ndarray, offsets: np.ndarray
 
 def _require_mujoco_joints(robot: str, path: Path, names: tuple[str, ...]) -> None:
     """Refuse a model whose joints below the root MuJoCo and Pinocchio read differently:
-    Pinocchio's MJCF parser skips some of MuJoCo's composition features (``<attach>``, for one),
-    and the robot would then be retargeted without the joints it leaves out and simulated with
-    them. Compared are the count and the names (MuJoCo's parse, ``MjSpec``, no compilation)."""
+    Pinocchio's MJCF parser skips parts of a model MuJoCo builds (bodies in ``<attach>``,
+    ``<frame>`` or ``<replicate>``), and the robot would then be retargeted without joints it
+    is simulated with; configurations map joints by position (:func:`mujoco_qpos`), so the
+    order must agree too. Compared: the count, and the named joints in order (MuJoCo's parse,
+    ``MjSpec``, no compilation; an unnamed joint has no name to compare)."""
+    import mujoco  # here: importing it reads MUJOCO_GL, which the previews stage checks itself first
+
     joints = [j.name for j in mujoco.MjSpec.from_file(str(path)).joints if j.type != mujoco.mjtJoint.mjJNT_FREE]
-    missing = sorted(set(filter(None, joints)) - set(names))
-    if len(joints) != len(names) or missing:
-        raise ValueError(f"robot {robot}: MuJoCo reads {len(joints)} joints below the root of {path}, Pinocchio's "
-                         f"MJCF parser {len(names)} (missing: {missing or 'unnamed joints'}), so it would be "
-                         f"retargeted without joints it is simulated with: write the model without the MJCF "
-                         f"features Pinocchio's parser skips (<attach>, for one)")
+    named = [name for name in joints if name]
+    if len(joints) == len(names) and [name for name in names if name in set(named)] == named:
+        return
+    only_mujoco, only_pinocchio = sorted(set(named) - set(names)), sorted(set(names) - set(named))
+    difference = (f"MuJoCo's alone: {only_mujoco}; Pinocchio's alone: {only_pinocchio}"
+                  if only_mujoco or only_pinocchio else "the same joints in another order")
+    raise ValueError(f"robot {robot}: MuJoCo reads {len(joints)} joints below the root of {path}, Pinocchio's MJCF "
+                     f"parser {len(names)} ({difference}), so it would be retargeted with other joints than it "
+                     f"is simulated with: write the model without the MJCF features Pinocchio's parser skips "
+                     f"(<attach>, <frame>, <replicate>)")
 
 
 def load_robot(config: RobotConfig) -> RobotModel:
     """Build the Pinocchio model (free base) from the MJCF and resolve the correspondences."""
     path = mjcf_path(config)
     model = pin.buildModelFromMJCF(str(path))
-    if model.joints[1].shortname() != "JointModelFreeFlyer":
+    if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
         raise ValueError(f"robot {config.name}: the root body of {path} has no free joint: retargeting and "
                          f"simulation need a floating base, so add <freejoint/> to that body")
     names = tuple(model.names[j] for j in range(2, model.njoints))

@@ -36,8 +36,9 @@ def _includes(path: Path, root: Path, seen: set[Path]) -> list[Path]:
     except (OSError, ElementTree.ParseError) as error:
         raise ValueError(f"robot model {path}: cannot read it as XML ({error})") from error
     found = [path]
-    for element in tree.iter("model"):
-        raise ValueError(f"robot model {path}: it attaches the model file {element.get('file')!r} (<model>, "
+    attached = next(tree.iter("model"), None)
+    if attached is not None:
+        raise ValueError(f"robot model {path}: it attaches the model file {attached.get('file', '')!r} (<model>, "
                          f"<attach>), which the pipeline does not follow (nor does Pinocchio's MJCF parser): "
                          f"write the robot as one MJCF, its parts included with <include>")
     for element in tree.iter("include"):
@@ -88,11 +89,12 @@ def model_asset_files(mjcf: str | Path) -> list[Path]:
 
 
 def files_outside(files: list[Path], folder: str | Path) -> list[Path]:
-    """The files of ``files`` (absolute, as :func:`model_xml_files` and
-    :func:`model_asset_files` give them) that do not lie under ``folder``, compared by their
-    normalised absolute names (symbolic links not followed)."""
-    root = _absolute(folder)
-    return [path for path in files if not path.is_relative_to(root)]
+    """The files of ``files`` that a walk of ``folder`` does not reach, as DVC walks a folder
+    it depends on: each file's own folder, symbolic links resolved, must lie under ``folder``'s
+    (a linked file is reached and read through its link; a file in a linked folder is not,
+    since the walk does not enter linked folders)."""
+    root = Path(os.path.realpath(folder))
+    return [path for path in files if not Path(os.path.realpath(path.parent)).is_relative_to(root)]
 
 
 def fingerprint(files: list[Path], root: str | Path) -> dict[str, str]:
