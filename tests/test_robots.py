@@ -238,3 +238,30 @@ def test_a_model_whose_joints_pinocchio_does_not_read_is_refused(tmp_path):
         load_robot(_config("armed", robot))
     with pytest.raises(ValueError, match=r"it attaches the model file 'arm/arm\.xml' \(<model>, <attach>\)"):
         model_xml_files(robot)
+
+
+_TORSO_AND_LEG = ('<body name="torso"><freejoint/><geom size="0.1" mass="5"/><body name="leg">'
+                  '<joint name="knee" type="hinge"{range}/><geom size="0.05" mass="1"/></body></body>')
+_DUMMY = ('<body name="dummy" pos="0 0 20"><inertial pos="0 0 0" mass="0.1" diaginertia="0.1 0.1 0.1"/>'
+          '<joint name="not_used"/></body>')
+
+
+@pytest.mark.parametrize("body, keyframe, problem", [
+    # a vendor's dummy body beside the robot: Pinocchio's parser drops every tree but the first
+    (_TORSO_AND_LEG.format(range=' range="-1 1"') + _DUMMY, "",
+     r"MuJoCo reads 2 joints below the root .*parser 1 \(MuJoCo's alone: \['not_used'\].*bodies beside the "
+     r"robot's root body"),
+    # and with a keyframe for MuJoCo's configuration, the parser itself fails: named with the file
+    (_TORSO_AND_LEG.format(range=' range="-1 1"') + _DUMMY,
+     '<keyframe><key name="home" qpos="0 0 1 1 0 0 0 0 0"/></keyframe>',
+     r"Pinocchio's MJCF parser cannot read \S+vendor\.xml: Keyframe size does not match model size"),
+    (_TORSO_AND_LEG.format(range=""), "", r"every joint needs a range in the MJCF, and \['knee'\] in \S+vendor\.xml"),
+])
+def test_vendor_model_quirks_are_refused_naming_the_file_and_the_joints(tmp_path, body, keyframe, problem):
+    """Models as vendors ship them, which MuJoCo compiles: each refusal names the robot, the file
+    and what to change."""
+    robot = tmp_path / "vendor.xml"
+    robot.write_text(f"<mujoco><worldbody>{body}</worldbody>{keyframe}</mujoco>")
+    mujoco.MjModel.from_xml_path(str(robot))
+    with pytest.raises(ValueError, match=rf"robot vendor: {problem}"):
+        load_robot(_config("vendor", robot))

@@ -122,8 +122,9 @@ def _point_moves(model: pin.Model, point_joints: np.ndarray, offsets: np.ndarray
 def _require_mujoco_joints(robot: str, path: Path, names: tuple[str, ...]) -> None:
     """Refuse a model whose joints below the root MuJoCo and Pinocchio read differently:
     Pinocchio's MJCF parser skips parts of a model MuJoCo builds (bodies in ``<attach>``,
-    ``<frame>`` or ``<replicate>``), and the robot would then be retargeted without joints it
-    is simulated with; configurations map joints by position (:func:`mujoco_qpos`), so the
+    ``<frame>`` or ``<replicate>``, and every tree of the worldbody but the first, such as a
+    dummy body some vendors' models carry), and the robot would then be retargeted without
+    joints it is simulated with; configurations map joints by position (:func:`mujoco_qpos`), so the
     order must agree too. Compared: the count, and the named joints in order (MuJoCo's parse,
     ``MjSpec``, no compilation; an unnamed joint has no name to compare)."""
     import mujoco  # here: importing it reads MUJOCO_GL, which the previews stage checks itself first
@@ -138,25 +139,33 @@ def _require_mujoco_joints(robot: str, path: Path, names: tuple[str, ...]) -> No
     raise ValueError(f"robot {robot}: MuJoCo reads {len(joints)} joints below the root of {path}, Pinocchio's MJCF "
                      f"parser {len(names)} ({difference}), so it would be retargeted with other joints than it "
                      f"is simulated with: write the model without the MJCF features Pinocchio's parser skips "
-                     f"(<attach>, <frame>, <replicate>)")
+                     f"(<attach>, <frame>, <replicate>, bodies beside the robot's root body)")
 
 
 def load_robot(config: RobotConfig) -> RobotModel:
     """Build the Pinocchio model (free base) from the MJCF and resolve the correspondences."""
     path = mjcf_path(config)
-    model = pin.buildModelFromMJCF(str(path))
+    try:
+        model = pin.buildModelFromMJCF(str(path))
+    except (ValueError, RuntimeError) as error:
+        raise ValueError(f"robot {config.name}: Pinocchio's MJCF parser cannot read {path}: {error}") from error
     if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
         raise ValueError(f"robot {config.name}: the root body of {path} has no free joint: retargeting and "
                          f"simulation need a floating base, so add <freejoint/> to that body")
-    names = tuple(model.names[j] for j in range(2, model.njoints))
-    if any(model.joints[j].nq != 1 for j in range(2, model.njoints)):
-        raise ValueError(f"robot {config.name}: only hinge/slide joints are supported below the root")
+    joints = range(2, model.njoints)
+    names = tuple(model.names[j] for j in joints)
+    unsupported = [model.names[j] for j in joints if model.joints[j].nq != 1]
+    if unsupported:
+        raise ValueError(f"robot {config.name}: only hinge and slide joints are supported below the root, "
+                         f"and {path} has {unsupported}")
     _require_mujoco_joints(config.name, path, names)
     factor = config.limit_factor
     lower = factor * np.asarray(model.lowerPositionLimit[7:], dtype=np.float64)
     upper = factor * np.asarray(model.upperPositionLimit[7:], dtype=np.float64)
-    if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper))):
-        raise ValueError(f"robot {config.name}: every joint needs a range in the MJCF")
+    unlimited = [name for name, low, high in zip(names, lower, upper) if not (np.isfinite(low) and np.isfinite(high))]
+    if unlimited:
+        raise ValueError(f"robot {config.name}: every joint needs a range in the MJCF, and {unlimited} in {path} "
+                         f"have none")
     default = config.velocity_limits.get("default")
     unknown = sorted(set(config.velocity_limits) - set(names) - {"default"})
     if unknown:
