@@ -31,7 +31,7 @@ def main(cfg: DictConfig) -> None:
             fit = fit_smplx(proportions, cfg.body_model.model_dir)
     out = dataset_path(cfg, "body_shape") / f"robot={name}" / "shape.json"
     write_json(out, {"robot": name, "proportions": proportions.lengths, "leg_m": proportions.leg,
-                     "pelvis_height_m": proportions.pelvis_height, "ankle_height_m": proportions.ankle_height,
+                     "pelvis_offset_m": proportions.pelvis_offset.tolist(), "ankle_height_m": proportions.ankle_height,
                      "body_fit": fit})
     log.info("shape %s: leg %.3f m, body fit %s", name, proportions.leg,
              "none (no SMPL-parameter source)" if fit is None else

@@ -4,7 +4,7 @@ a real clip: the rebuilt skeleton against the rule written out bone by bone."""
 import numpy as np
 import pytest
 
-from pipeline.retarget.shape import GROUPS, human_lengths, scale_skeleton
+from pipeline.retarget.shape import GROUPS, human_lengths, place_pelvis, scale_skeleton
 from pipeline.skeleton import FOOT_REGIONS, SMPL_PARENTS
 from pipeline.skeleton import JOINT_INDEX as J
 
@@ -48,3 +48,26 @@ def test_scaled_skeleton_is_every_bone_scaled_from_the_scaled_pelvis_out(clip):
         ankle = J[f"{side}_ankle"]
         expected = out[:, None, ankle] + scales[ankle] * (feet[:, region] - joints[:, None, ankle])
         assert np.allclose(out_feet[:, region], expected, rtol=0, atol=1e-6), FOOT_REGIONS[region]
+
+
+def test_the_pelvis_is_placed_at_the_robot_s_offset_in_the_human_pelvis_frame(clip):
+    """The pelvis at (forward, left, up) from the hips' midpoint along the frame's columns (the
+    frame from the hips and the spine: forward is left x up): on the clip turned about the
+    vertical by any heading, the placed pelvis turns with it; an offset with no forward or left
+    part is the up axis alone, to the last bit. Every other joint stays."""
+    from pipeline.retarget.targets import pelvis_frames
+
+    joints = clip[0].astype(np.float64)
+    offset = np.array([-0.04, 0.01, 0.15])
+    placed = place_pelvis(joints, offset)
+    frames = pelvis_frames(joints)
+    mid = 0.5 * (joints[:, J["left_hip"]] + joints[:, J["right_hip"]])
+    assert np.allclose(np.einsum("tji,tj->ti", frames, placed[:, J["pelvis"]] - mid), offset, rtol=0, atol=1e-12)
+    assert np.array_equal(np.delete(placed, J["pelvis"], axis=1), np.delete(joints, J["pelvis"], axis=1))
+    feet = joints[:, [J["left_foot"], J["right_foot"]]] - joints[:, [J["left_ankle"], J["right_ankle"]]]
+    assert np.mean(np.einsum("ti,tfi->tf", frames[..., 0], feet) > 0) > 0.95  # forward: where the toes point
+    turn = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # 90 degrees about z
+    turned = place_pelvis(joints @ turn.T, offset)
+    assert np.allclose(turned[:, J["pelvis"]], placed[:, J["pelvis"]] @ turn.T, rtol=0, atol=1e-12)
+    up_only = place_pelvis(joints, np.array([0.0, 0.0, 0.15]))
+    assert np.array_equal(up_only[:, J["pelvis"]], mid + 0.15 * frames[..., 2])

@@ -16,12 +16,13 @@ Scale groups (robot length / human length): hip offset, thigh, shin (also the fo
 forearm, and the torso (pelvis to shoulder; also spine, neck, head and collars). Left and right
 use their own lengths.
 
-3. **Pelvis height**: a robot's pelvis keypoint (its pelvis link) sits higher above its hip
-   joints than SMPL's pelvis above SMPL's (G1 13 cm, H1-2 16 cm, against 9 cm for an adult;
-   the robots' hips are also much wider). Scaling bones keeps the human's, so the robot could
-   only match its pelvis by crouching. The human pelvis is therefore placed at the robot's
-   height above the human hips, along the human pelvis frame's up axis (:func:`place_pelvis`);
-   the bones from the pelvis follow.
+3. **Pelvis placement**: a robot's pelvis keypoint (its pelvis link, or a point on it) sits
+   elsewhere relative to its hip joints than SMPL's pelvis relative to SMPL's: higher (G1 13
+   cm, H1-2 16 cm, against 9 cm for an adult; the robots' hips are also much wider), and on
+   some robots in front of or behind them. Scaling bones keeps the human's, so the robot could only match its pelvis
+   by crouching or leaning. The human pelvis is therefore placed at the robot's offset from the
+   hips' midpoint (forward, left, up), in the human pelvis frame (:func:`place_pelvis`); the
+   bones from the pelvis follow.
 4. **Foot twist**: how far each robot foot can turn about the vertical relative to its pelvis
    (the yaw joints of the leg, such as a hip yaw, at their limits; :func:`foot_yaw_ranges`).
    Humans turn a planted foot against the pelvis by up to ~45 degrees; the H1-2 allows 24
@@ -89,14 +90,15 @@ _REGION_ANKLES = np.array([J[region.split("_")[0] + "_ankle"] for region in FOOT
 
 @dataclass(frozen=True)
 class RobotProportions:
-    """Lengths (m) of the scale groups on the robot's t-pose, its leg length, the height of its
-    pelvis keypoint above the midpoint of its hip keypoints and that of its ankle keypoints
-    above their lowest sole point (m, the mean of both feet), and the yaw range of each foot's
+    """Lengths (m) of the scale groups on the robot's t-pose, its leg length, the offset of its
+    pelvis keypoint from the midpoint of its hip keypoints (m, (3,): forward, left, up in the
+    root's frame, whose x axis is the robot's forward), the height of its ankle keypoints above
+    their lowest sole point (m, the mean of both feet), and the yaw range of each foot's
     heel-to-toe direction relative to the pelvis forward axis (rad, (2, 2): left, right x
     lower, upper)."""
 
     lengths: dict[str, float]
-    pelvis_height: float
+    pelvis_offset: np.ndarray
     ankle_height: float
     foot_yaw: np.ndarray
 
@@ -119,8 +121,8 @@ def robot_proportions(robot: RobotModel) -> RobotProportions:
     ankles = np.array([points[robot_points[f"{side}_ankle"]] for side in ("left", "right")])
     ankle_height = float(np.mean(ankles[:, 2] - feet[..., 2].min(axis=1)))
     hips = 0.5 * (points[robot_points["left_hip"]] + points[robot_points["right_hip"]])
-    pelvis_height = float(points[robot_points["pelvis"], 2] - hips[2])
-    return RobotProportions(lengths, pelvis_height, ankle_height, foot_yaw_ranges(robot, kin, q))
+    pelvis_offset = points[robot_points["pelvis"]] - hips  # the root is unturned: world axes are its own
+    return RobotProportions(lengths, pelvis_offset, ankle_height, foot_yaw_ranges(robot, kin, q))
 
 
 def foot_yaw_ranges(robot: RobotModel, kin: Kinematics, q: np.ndarray) -> np.ndarray:
@@ -165,14 +167,17 @@ def bone_scales(human: dict[str, float], robot: RobotProportions) -> tuple[np.nd
     return scales, robot.leg / max(human_leg, 1e-6)
 
 
-def place_pelvis(joints: np.ndarray, height: float) -> np.ndarray:
-    """Joints (T, 22, 3) with the pelvis ``height`` above the hips' midpoint along the pelvis
-    frame's up axis (the frame of :func:`pipeline.retarget.targets.pelvis_frames`)."""
+def place_pelvis(joints: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """Joints (T, 22, 3) with the pelvis at ``offset`` (3,: forward, left, up; m) from the hips'
+    midpoint in the pelvis frame (the frame of :func:`pipeline.retarget.targets.pelvis_frames`:
+    columns forward, left, up)."""
     from pipeline.retarget.targets import pelvis_frames
 
     out = joints.copy()
     mid = 0.5 * (joints[:, J["left_hip"]] + joints[:, J["right_hip"]])
-    out[:, J["pelvis"]] = mid + height * pelvis_frames(joints)[..., 2]
+    frames = pelvis_frames(joints)
+    forward, left, up = offset
+    out[:, J["pelvis"]] = mid + (forward * frames[..., 0] + left * frames[..., 1] + up * frames[..., 2])
     return out
 
 

@@ -68,7 +68,7 @@ def make_targets(robot: RobotModel, proportions: RobotProportions, joints: np.nd
     if uniform:
         scales = np.full_like(scales, root_scale)
     scaled, feet = scale_skeleton(joints, foot_points, scales, root_scale)
-    scaled = place_pelvis(scaled, proportions.pelvis_height)
+    scaled = place_pelvis(scaled, proportions.pelvis_offset)
     feet[..., 2] += sole_offset(scaled, feet, proportions.ankle_height)
     # the majority level: a kept chunk passed curation's foot-contact criterion at the curated
     # ground, so that is where most of its frames stand (also for a source on platforms)
