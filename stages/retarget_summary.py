@@ -9,7 +9,9 @@ robot:
 Figures: the paper's metrics (headline), the same foot metrics on the independent planted labels
 (``*_planted``), non-skating over every contact frame, MPJPE, orientation error, jerk, clips,
 failed clips and frames, aggregated over the configured sources (frame- or pair-weighted, see
-:mod:`pipeline.retarget.metrics`). Solver speed is not here: it changes from run to run, so
+:mod:`pipeline.retarget.metrics`), and the mean position error of each keypoint and angle of
+each bone (``keypoint_error_cm``, ``bone_angle_deg``, by name: which correspondences the mean
+errors and motion fidelity suffer from on a new robot). Solver speed is not here: it changes from run to run, so
 each ``retarget@<robot>`` keeps it in ``timings/retarget-<robot>.json``.
 """
 
@@ -20,7 +22,7 @@ from omegaconf import DictConfig
 
 from pipeline.io import schema
 from pipeline.io.parquet import read_partitioned, write_json
-from pipeline.retarget.metrics import aggregate
+from pipeline.retarget.metrics import aggregate, name_parts
 from stages._common import HYDRA, dataset_path, log, robot_dir
 
 
@@ -34,10 +36,12 @@ def summarise(cfg: DictConfig, robots: list[str]) -> dict:
         common = set(per_chunk.index[per_chunk == len(methods)]) if len(table) else set()
         compared = table[table.chunk_id.isin(common)]
         dataset = table[table.method == cfg.retarget.method]
+        parts = list(cfg.robots[robot].keypoints), [f"{b[0]}-{b[1]}" for b in cfg.robots[robot].bones]
         out[robot] = {
             "compared_chunks": len(common),
-            "methods": {m: aggregate(rows.to_dict("records")) for m, rows in compared.groupby("method", sort=True)},
-            "dataset": aggregate(dataset.to_dict("records")),
+            "methods": {m: name_parts(aggregate(rows.to_dict("records")), *parts)
+                        for m, rows in compared.groupby("method", sort=True)},
+            "dataset": name_parts(aggregate(dataset.to_dict("records")), *parts),
         }
     return out
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.config import build, compose
-from pipeline.retarget.metrics import aggregate, clip_quality
+from pipeline.retarget.metrics import aggregate, clip_quality, name_parts
 from pipeline.retarget.targets import Targets
 from pipeline.robots.config import RobotConfig
 from pipeline.robots.model import load_robot
@@ -137,3 +137,41 @@ def test_aggregation_weights_frames_and_pairs():
     assert b["failed_clips"] == 1 and b["clips"] == 3 and b["frames"] == 80
     assert b["motion_fidelity"] == 100 * (10 + 15) / 80 and b["joint_feasibility"] == 50.0
     assert b["non_floating"] == 90.0  # its contact pairs are unknown
+
+
+def test_per_keypoint_and_per_bone_errors_make_the_means(robot):
+    """One keypoint off by 5 cm on every frame and one bone turned by 90 degrees on half of
+    them: the clip's per-keypoint errors are 5 cm there and 0 elsewhere, its per-bone angles 45
+    degrees there, and their means are the clip's MPJPE and orientation error. Pooled over
+    clips they are frame-weighted (a failed chunk has none) and named in the robot's order."""
+    points, targets, joints, root = _case(robot)
+    keypoint, bone = 3, 5
+    moved = points.copy()
+    moved[:, robot.keypoint_points[keypoint], 1] += 0.05
+    start, end = robot.bone_points[bone]
+    along = targets.bone_units[:5, bone]
+    normal = np.cross(along, [0.0, 0.0, 1.0])
+    normal /= np.linalg.norm(normal, axis=-1, keepdims=True)
+    q, _ = clip_quality(robot, targets, points, joints, root)
+    assert q.keypoint_error_cm == (0.0,) * len(robot.keypoint_points) and q.bone_angle_deg == pytest.approx(
+        (0.0,) * len(robot.bone_points), abs=1e-5)
+    turned = points.copy()
+    length = np.linalg.norm(targets.bones[:5, bone], axis=-1, keepdims=True)
+    turned[:5, end] = turned[:5, start] + length * normal
+    q, _ = clip_quality(robot, targets, turned, joints, root)
+    assert q.bone_angle_deg[bone] == pytest.approx(45.0, abs=1e-6)
+    assert np.mean(q.bone_angle_deg) == pytest.approx(q.orientation_error_deg, abs=1e-9)
+    q, _ = clip_quality(robot, targets, moved, joints, root)
+    expected = np.zeros(len(robot.keypoint_points))
+    expected[keypoint] = 5.0
+    assert np.allclose(q.keypoint_error_cm, expected, atol=1e-9)
+    assert np.mean(q.keypoint_error_cm) == pytest.approx(q.mpjpe_cm, abs=1e-9)
+    rows = [{"frames": 10, "keypoint_error_cm": [1.0, 2.0], "bone_angle_deg": [4.0]},
+            {"frames": 30, "keypoint_error_cm": np.array([3.0, 2.0]), "bone_angle_deg": np.array([8.0])},
+            {"frames": 50, "failed": True, "keypoint_error_cm": None, "bone_angle_deg": None}]
+    pooled = aggregate(rows)
+    assert pooled["keypoint_error_cm"] == [2.5, 2.0] and pooled["bone_angle_deg"] == [7.0]
+    named = name_parts(pooled, ["pelvis", "left_hip"], ["pelvis-left_hip"])
+    assert named["keypoint_error_cm"] == {"pelvis": 2.5, "left_hip": 2.0} and named["bone_angle_deg"] == {"pelvis-left_hip": 7.0}
+    with pytest.raises(ValueError):
+        name_parts(pooled, ["pelvis"], ["pelvis-left_hip"])

@@ -28,7 +28,7 @@ CURATED_CHUNK_VERSION = 4
 CHUNK_REPORT_VERSION = 2
 REJECTS_VERSION = 1
 ROBOT_MOTION_VERSION = 1
-RETARGET_METRICS_VERSION = 5
+RETARGET_METRICS_VERSION = 6
 MOTION_CLIPS_VERSION = 1
 TRACKING_VERSION = 2
 TRAINING_CURVE_VERSION = 1
@@ -179,6 +179,10 @@ RETARGET_METRICS = _schema("retarget_metrics", RETARGET_METRICS_VERSION, [
     pa.field("skating_pairs", pa.int32(), nullable=False),
     pa.field("planted_pairs", pa.int32(), nullable=False),  # independent planted (frame, region) pairs
     *[pa.field(q, pa.float64()) for q in QUALITY],
+    # per keypoint and per bone in the robot's configured order, means over the chunk's frames
+    # (cm, degrees; null where the method failed): what the mean errors above are made of
+    pa.field("keypoint_error_cm", pa.list_(pa.float64())),
+    pa.field("bone_angle_deg", pa.list_(pa.float64())),
     pa.field("iterations", pa.int32(), nullable=False),  # solver iterations (deterministic)
     pa.field("speed_projection_rad", pa.float64(), nullable=False),  # largest joint change by the final speed projection
     pa.field("boosted_contacts", pa.int32(), nullable=False),  # contact pairs whose ground weight the contact continuation boosted

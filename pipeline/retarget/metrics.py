@@ -77,8 +77,10 @@ class ClipQuality:
     link_orientation_error_deg: float
     joint_jerk: float
     root_jerk: float
+    keypoint_error_cm: tuple[float, ...]  # per keypoint (the robot's keypoints' order), mean over frames
+    bone_angle_deg: tuple[float, ...]  # per bone (the robot's bones' order), mean over frames
 
-    def as_dict(self) -> dict[str, float]:
+    def as_dict(self) -> dict[str, float | tuple[float, ...]]:
         return dict(self.__dict__)
 
 
@@ -188,9 +190,15 @@ def clip_quality(robot: RobotModel, targets: Targets, points: np.ndarray, joints
         link_orientation_error_deg=float(np.mean(link_errors)) if link_errors is not None else float("nan"),
         joint_jerk=float(np.abs(q3).mean()) if q3.size else 0.0,
         root_jerk=float(np.linalg.norm(r3, axis=-1).mean()) if r3.size else 0.0,
+        keypoint_error_cm=tuple((100.0 * err.mean(axis=0)).tolist()),
+        bone_angle_deg=tuple(samples["angle"].mean(axis=0).tolist()),
     )
     return quality, frames
 
+
+#: Per-clip figures with one value per keypoint or bone (the robot's order), pooled part by part
+#: and weighted by frames: where the mean errors of :data:`WEIGHTS` come from.
+PER_PART = ("keypoint_error_cm", "bone_angle_deg")
 
 #: How each per-clip figure is weighted when clips are pooled: by frames, or by the (frame,
 #: region) pairs it was measured on.
@@ -205,9 +213,18 @@ WEIGHTS = {
 }
 
 
+def name_parts(figures: dict, keypoints: list[str], bones: list[str]) -> dict:
+    """``figures`` (from :func:`aggregate`) with the :data:`PER_PART` lists made dicts by the
+    keypoints' and bones' names (the robot's configured order)."""
+    names = {"keypoint_error_cm": keypoints, "bone_angle_deg": bones}
+    return {key: dict(zip(names[key], value, strict=True)) if key in names else value
+            for key, value in figures.items()}
+
+
 def aggregate(rows: list[dict[str, float]]) -> dict[str, float]:
     """Dataset figures from per-clip rows, each weighted as :data:`WEIGHTS` says (so every
-    frame or contact pair counts once). A row with ``failed`` set (the method could not
+    frame or contact pair counts once), and the per-keypoint and per-bone means of
+    :data:`PER_PART` (lists, frame-weighted, when the rows have them). A row with ``failed`` set (the method could not
     retarget the chunk) counts its frames as failing every percentage metric; ``clips`` and
     ``failed_clips`` count the rows."""
     if not rows:
@@ -221,6 +238,11 @@ def aggregate(rows: list[dict[str, float]]) -> dict[str, float]:
             values = np.where(failed, 0.0, values)  # a failed chunk is no motion at all
         keep = (weights > 0) & np.isfinite(values)
         out[key] = float(np.average(values[keep], weights=weights[keep])) if keep.any() else float("nan")
+    for key in PER_PART:  # failed chunks have none (they count in the percentages above)
+        parts = [(np.asarray(r[key], np.float64), r["frames"]) for r, fail in zip(rows, failed)
+                 if not fail and r.get(key) is not None and len(r[key])]
+        if parts:
+            out[key] = np.average(np.stack([p for p, _ in parts]), axis=0, weights=[w for _, w in parts]).tolist()
     out["clips"] = len(rows)
     out["failed_clips"] = int(failed.sum())
     out["frames"] = int(sum(r["frames"] for r in rows))
