@@ -164,7 +164,7 @@ datasets:
     path: ${...roots.data}/retarget_metrics
     format: parquet
     schema: retarget_metrics
-    schema_version: 5
+    schema_version: 6
     license: inherits the source's
   retarget_frames:
     description: Per-frame quality of the dataset method's chunks (foot heights and speeds of the adapted human and the robot, labels, the frames each metric counts as failing; hive partitions robot=/source=).

@@ -178,7 +178,7 @@ catalog:
       path: data/synthetic/retarget_metrics
       format: parquet
       schema: retarget_metrics
-      schema_version: 5
+      schema_version: 6
       license: inherits the source's
     retarget_frames:
       description: Per-frame quality of the dataset method's chunks (foot heights

@@ -10,8 +10,9 @@ Figures: the paper's metrics (headline), the same foot metrics on the independen
 (``*_planted``), non-skating over every contact frame, MPJPE, orientation error, jerk, clips,
 failed clips and frames, aggregated over the configured sources (frame- or pair-weighted, see
 :mod:`pipeline.retarget.metrics`), and the mean position error of each keypoint and angle of
-each bone (``keypoint_error_cm``, ``bone_angle_deg``, by name: which correspondences the mean
-errors and motion fidelity suffer from on a new robot). Solver speed is not here: it changes from run to run, so
+each bone (``keypoint_error_cm``, ``bone_angle_deg``, by name, :func:`pipeline.retarget.metrics.part_names`;
+the file lists names alphabetically: which correspondences the mean errors and motion fidelity
+suffer from on a new robot). Solver speed is not here: it changes from run to run, so
 each ``retarget@<robot>`` keeps it in ``timings/retarget-<robot>.json``.
 """
 
@@ -22,8 +23,8 @@ from omegaconf import DictConfig
 
 from pipeline.io import schema
 from pipeline.io.parquet import read_partitioned, write_json
-from pipeline.retarget.metrics import aggregate, name_parts
-from stages._common import HYDRA, dataset_path, log, robot_dir
+from pipeline.retarget.metrics import aggregate, name_parts, part_names
+from stages._common import HYDRA, dataset_path, log, robot_config, robot_dir
 
 
 def summarise(cfg: DictConfig, robots: list[str]) -> dict:
@@ -36,12 +37,12 @@ def summarise(cfg: DictConfig, robots: list[str]) -> dict:
         common = set(per_chunk.index[per_chunk == len(methods)]) if len(table) else set()
         compared = table[table.chunk_id.isin(common)]
         dataset = table[table.method == cfg.retarget.method]
-        parts = list(cfg.robots[robot].keypoints), [f"{b[0]}-{b[1]}" for b in cfg.robots[robot].bones]
+        names = part_names(robot_config(cfg, robot))
         out[robot] = {
             "compared_chunks": len(common),
-            "methods": {m: name_parts(aggregate(rows.to_dict("records")), *parts)
+            "methods": {m: name_parts(aggregate(rows.to_dict("records")), names)
                         for m, rows in compared.groupby("method", sort=True)},
-            "dataset": name_parts(aggregate(dataset.to_dict("records")), *parts),
+            "dataset": name_parts(aggregate(dataset.to_dict("records")), names),
         }
     return out
 

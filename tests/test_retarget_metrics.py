@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from pipeline.config import build, compose
-from pipeline.retarget.metrics import aggregate, clip_quality, name_parts
+from pipeline.retarget.metrics import aggregate, clip_quality, name_parts, part_names
 from pipeline.retarget.targets import Targets
 from pipeline.robots.config import RobotConfig
 from pipeline.robots.model import load_robot
@@ -168,10 +168,21 @@ def test_per_keypoint_and_per_bone_errors_make_the_means(robot):
     assert np.mean(q.keypoint_error_cm) == pytest.approx(q.mpjpe_cm, abs=1e-9)
     rows = [{"frames": 10, "keypoint_error_cm": [1.0, 2.0], "bone_angle_deg": [4.0]},
             {"frames": 30, "keypoint_error_cm": np.array([3.0, 2.0]), "bone_angle_deg": np.array([8.0])},
+            {"frames": 20, "keypoint_error_cm": [np.nan, 5.0], "bone_angle_deg": [np.nan]},  # one value unknown
             {"frames": 50, "failed": True, "keypoint_error_cm": None, "bone_angle_deg": None}]
     pooled = aggregate(rows)
-    assert pooled["keypoint_error_cm"] == [2.5, 2.0] and pooled["bone_angle_deg"] == [7.0]
-    named = name_parts(pooled, ["pelvis", "left_hip"], ["pelvis-left_hip"])
-    assert named["keypoint_error_cm"] == {"pelvis": 2.5, "left_hip": 2.0} and named["bone_angle_deg"] == {"pelvis-left_hip": 7.0}
-    with pytest.raises(ValueError):
-        name_parts(pooled, ["pelvis"], ["pelvis-left_hip"])
+    assert pooled["keypoint_error_cm"] == [2.5, 3.0] and pooled["bone_angle_deg"] == [7.0]
+    names = {"keypoint_error_cm": ["pelvis", "left_hip"], "bone_angle_deg": ["pelvis-left_hip"]}
+    named = name_parts(pooled, names)
+    assert named["keypoint_error_cm"] == {"pelvis": 2.5, "left_hip": 3.0} and named["bone_angle_deg"] == {"pelvis-left_hip": 7.0}
+    with pytest.raises(ValueError, match=r"keypoint_error_cm: 2 values for the configured 1 \(pelvis\).*retarget again"):
+        name_parts(pooled, {**names, "keypoint_error_cm": ["pelvis"]})
+
+
+def test_part_names_follow_the_config_and_tell_bones_of_one_human_pair_apart(robot):
+    names = part_names(robot.config)
+    assert names["keypoint_error_cm"] == list(robot.config.keypoints)
+    assert names["bone_angle_deg"][0] == "-".join(robot.config.bones[0][:2]) and len(set(names["bone_angle_deg"])) == len(robot.config.bones)
+    twice = dataclasses.replace(robot.config, bones=(*robot.config.bones, ("pelvis", "left_hip", "pelvis", "left_knee")))
+    bones = part_names(twice)["bone_angle_deg"]
+    assert len(set(bones)) == len(bones) and bones[-1] == "pelvis-left_hip (pelvis-left_knee)"

@@ -74,6 +74,14 @@ def test_shard_task_writes_motion_and_metrics(setup, chunks, tmp_path):
     metrics = read_table(task.metrics_path, schema.RETARGET_METRICS).to_pandas()
     assert list(motion.chunk_id) == [c.chunk_id for c, _ in chunks[:3]]
     assert set(metrics.method) == set(METHODS) and (metrics.method == "physink").sum() == 3
+    # the per-keypoint and per-bone figures come back as one value per configured part, their
+    # means the chunk's MPJPE and bone angle; pooled, they are the dataset's
+    assert all(len(v) == len(robot.keypoints) for v in metrics.keypoint_error_cm)
+    assert all(len(v) == len(robot.bones) for v in metrics.bone_angle_deg)
+    assert np.allclose([np.mean(v) for v in metrics.keypoint_error_cm], metrics.mpjpe_cm, rtol=1e-12)
+    assert np.allclose([np.mean(v) for v in metrics.bone_angle_deg], metrics.orientation_error_deg, rtol=1e-12)
+    physink = aggregate(metrics[metrics.method == "physink"].to_dict("records"))
+    assert np.mean(physink["keypoint_error_cm"]) == pytest.approx(physink["mpjpe_cm"], rel=1e-12)
     row = motion.iloc[0]
     joints = np.stack(row.joint_pos)
     model = load_robot(robot)

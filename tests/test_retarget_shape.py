@@ -1,6 +1,8 @@
 """Per-bone scaling of the human skeleton to a robot's proportions (pipeline.retarget.shape), on
 a real clip: the rebuilt skeleton against the rule written out bone by bone."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -70,4 +72,32 @@ def test_the_pelvis_is_placed_at_the_robot_s_offset_in_the_human_pelvis_frame(cl
     turned = place_pelvis(joints @ turn.T, offset)
     assert np.allclose(turned[:, J["pelvis"]], placed[:, J["pelvis"]] @ turn.T, rtol=0, atol=1e-12)
     up_only = place_pelvis(joints, np.array([0.0, 0.0, 0.15]))
-    assert np.array_equal(up_only[:, J["pelvis"]], mid + 0.15 * frames[..., 2])
+    assert up_only[:, J["pelvis"]].tobytes() == (mid + 0.15 * frames[..., 2]).tobytes()
+
+
+def test_the_robot_s_pelvis_offset_is_measured_in_its_own_pelvis_frame():
+    """The shipped G1's pelvis point sits 0.133165 m straight above its hips' midpoint; with the
+    point moved 3 cm forward and 1 cm left on the pelvis link, the offset is (0.03, 0.01,
+    0.133165) m (forward, left, up)."""
+    from pipeline.config import build, compose
+    from pipeline.retarget.shape import robot_proportions
+    from pipeline.robots.config import RobotConfig
+    from pipeline.robots.model import load_robot
+
+    config = build(RobotConfig, compose([]).robots.g1)
+    assert robot_proportions(load_robot(config)).pelvis_offset.tolist() == [0.0, 0.0, pytest.approx(0.133165)]
+    points = {**config.points, "pelvis": dataclasses.replace(config.points["pelvis"], offset=(0.03, 0.01, 0.0))}
+    moved = robot_proportions(load_robot(dataclasses.replace(config, points=points)))
+    assert np.allclose(moved.pelvis_offset, [0.03, 0.01, 0.133165], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("heading", [0.0, 0.5 * np.pi, -2.0])
+def test_the_robot_s_pelvis_frame_comes_from_its_hips_not_its_root_axes(heading):
+    """A robot whose hips lie along another axis than its root link's y (a y-forward model, or
+    any heading) gets the frame turned with them: forward, left, up as the human's."""
+    from pipeline.retarget.shape import pelvis_frame
+
+    c, s = np.cos(heading), np.sin(heading)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    frame = pelvis_frame(turn @ [0.01, 0.09, -0.1], turn @ [0.01, -0.09, -0.1])
+    assert np.allclose(frame, turn, rtol=0, atol=1e-12)

@@ -97,7 +97,7 @@ def posed_chunks(cfg: Any, config: Any, robot_name: str, chunks: list) -> tuple[
 def run(args: argparse.Namespace) -> dict[str, Any]:
     from pipeline.config import build
     from pipeline.parallel import single_thread
-    from pipeline.retarget.metrics import PER_PART, aggregate, name_parts
+    from pipeline.retarget.metrics import PER_PART, aggregate, name_parts, part_names
     from pipeline.retarget.run import RetargetConfig
 
     single_thread()
@@ -118,12 +118,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     for robot_name in args.robots.split(","):
         rt, posed = posed_chunks(cfg, config, robot_name, chunks)
         entry: dict[str, Any] = {}
-        parts = list(rt.robot.config.keypoints), [f"{b[0]}-{b[1]}" for b in rt.robot.config.bones]
+        names = part_names(rt.robot.config)
         for method, (rows, seconds) in _solve_all(rt, methods, posed, args.repeats).items():
-            figures = name_parts(aggregate(rows), *parts)
+            figures = name_parts(aggregate(rows), names)
             figures["frames_per_second_per_core"] = figures["frames"] / seconds
             figures["by_source"] = {source: name_parts(aggregate([r for r, s in zip(rows, sources) if s == source]),
-                                                       *parts)
+                                                       names)
                                     for source in sorted(set(sources))}
             entry[method] = figures
             print(f"{robot_name:8s} {method:24s} {figures['frames_per_second_per_core']:7.0f} frames/s  "
@@ -142,7 +142,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             entry["goals_met"] = met
             print(f"PhySINK {robot_name} goals: " + ", ".join(f"{k} {'met' if ok else 'NOT met'}"
                                                           for k, ok in met.items()), flush=True)
-            if not met["motion_fidelity"]:
+            if not met["motion_fidelity"] and all(key in physink for key in PER_PART):
                 worst = [sorted(physink[key].items(), key=lambda item: -item[1])[:3] for key in PER_PART]
                 print("  largest mean errors: keypoints " + ", ".join(f"{k} {v:.1f} cm" for k, v in worst[0])
                       + "; bones " + ", ".join(f"{k} {v:.1f} deg" for k, v in worst[1]), flush=True)

@@ -42,6 +42,7 @@ import numpy as np
 
 from pipeline.curation.planted import horizontal_speed
 from pipeline.retarget.targets import Targets
+from pipeline.robots.config import RobotConfig
 from pipeline.robots.model import RobotModel
 
 #: What the dataset method must reach on every robot (issues 3 and 10), percent: the paper's
@@ -213,15 +214,35 @@ WEIGHTS = {
 }
 
 
-def name_parts(figures: dict, keypoints: list[str], bones: list[str]) -> dict:
-    """``figures`` (from :func:`aggregate`) with the :data:`PER_PART` lists made dicts by the
-    keypoints' and bones' names (the robot's configured order)."""
-    names = {"keypoint_error_cm": keypoints, "bone_angle_deg": bones}
-    return {key: dict(zip(names[key], value, strict=True)) if key in names else value
-            for key, value in figures.items()}
+Figures = dict[str, float | list[float]]
 
 
-def aggregate(rows: list[dict[str, float]]) -> dict[str, float]:
+def part_names(config: RobotConfig) -> dict[str, list[str]]:
+    """The names of the :data:`PER_PART` values of a robot, in its configured order: its
+    keypoints (SMPL joints), and its bones as ``human parent-human child`` (with the robot's
+    points as well where two bones share a human pair)."""
+    pairs = [f"{b[0]}-{b[1]}" for b in config.bones]
+    bones = [pair if pairs.count(pair) == 1 else f"{pair} ({b[2]}-{b[3]})" for pair, b in zip(pairs, config.bones)]
+    return {"keypoint_error_cm": list(config.keypoints), "bone_angle_deg": bones}
+
+
+def name_parts(figures: Figures, names: dict[str, list[str]]) -> dict[str, float | dict[str, float]]:
+    """``figures`` (from :func:`aggregate`) with the :data:`PER_PART` lists made dicts by
+    ``names`` (:func:`part_names`). A list of another length than its names is an error: the
+    table was written for another robot configuration (rerun the retargeting)."""
+    out: dict[str, float | dict[str, float]] = {}
+    for key, value in figures.items():
+        if key in names:
+            if len(value) != len(names[key]):
+                raise ValueError(f"{key}: {len(value)} values for the configured {len(names[key])} "
+                                 f"({', '.join(names[key])}): the quality table is of another robot "
+                                 f"configuration, retarget again")
+            value = dict(zip(names[key], value))
+        out[key] = value
+    return out
+
+
+def aggregate(rows: list[dict]) -> Figures:
     """Dataset figures from per-clip rows, each weighted as :data:`WEIGHTS` says (so every
     frame or contact pair counts once), and the per-keypoint and per-bone means of
     :data:`PER_PART` (lists, frame-weighted, when the rows have them). A row with ``failed`` set (the method could not
@@ -230,7 +251,7 @@ def aggregate(rows: list[dict[str, float]]) -> dict[str, float]:
     if not rows:
         return {}
     failed = np.array([bool(r.get("failed", False)) for r in rows])
-    out: dict[str, float] = {}
+    out: Figures = {}
     for key, weight in WEIGHTS.items():
         values = np.array([r.get(key, np.nan) for r in rows], dtype=np.float64)
         weights = np.array([r.get(weight, 0) for r in rows], dtype=np.float64)
@@ -242,7 +263,12 @@ def aggregate(rows: list[dict[str, float]]) -> dict[str, float]:
         parts = [(np.asarray(r[key], np.float64), r["frames"]) for r, fail in zip(rows, failed)
                  if not fail and r.get(key) is not None and len(r[key])]
         if parts:
-            out[key] = np.average(np.stack([p for p, _ in parts]), axis=0, weights=[w for _, w in parts]).tolist()
+            values = np.stack([p for p, _ in parts])
+            weights = np.where(np.isfinite(values), np.array([w for _, w in parts], np.float64)[:, None], 0.0)
+            total = weights.sum(axis=0)
+            pooled = np.where(total > 0, (weights * np.nan_to_num(values)).sum(axis=0) / np.maximum(total, 1e-300),
+                              np.nan)
+            out[key] = pooled.tolist()
     out["clips"] = len(rows)
     out["failed_clips"] = int(failed.sum())
     out["frames"] = int(sum(r["frames"] for r in rows))

@@ -92,7 +92,7 @@ _REGION_ANKLES = np.array([J[region.split("_")[0] + "_ankle"] for region in FOOT
 class RobotProportions:
     """Lengths (m) of the scale groups on the robot's t-pose, its leg length, the offset of its
     pelvis keypoint from the midpoint of its hip keypoints (m, (3,): forward, left, up in the
-    root's frame, whose x axis is the robot's forward), the height of its ankle keypoints above
+    robot's pelvis frame, :func:`pelvis_frame`), the height of its ankle keypoints above
     their lowest sole point (m, the mean of both feet), and the yaw range of each foot's
     heel-to-toe direction relative to the pelvis forward axis (rad, (2, 2): left, right x
     lower, upper)."""
@@ -120,9 +120,20 @@ def robot_proportions(robot: RobotModel) -> RobotProportions:
     feet = points[robot.foot_points].reshape(2, 2, 3)  # [left heel, left toe], [right heel, right toe]
     ankles = np.array([points[robot_points[f"{side}_ankle"]] for side in ("left", "right")])
     ankle_height = float(np.mean(ankles[:, 2] - feet[..., 2].min(axis=1)))
-    hips = 0.5 * (points[robot_points["left_hip"]] + points[robot_points["right_hip"]])
-    pelvis_offset = points[robot_points["pelvis"]] - hips  # the root is unturned: world axes are its own
+    left_hip, right_hip = points[robot_points["left_hip"]], points[robot_points["right_hip"]]
+    pelvis_offset = pelvis_frame(left_hip, right_hip).T @ (points[robot_points["pelvis"]] - 0.5 * (left_hip + right_hip))
     return RobotProportions(lengths, pelvis_offset, ankle_height, foot_yaw_ranges(robot, kin, q))
+
+
+def pelvis_frame(left_hip: np.ndarray, right_hip: np.ndarray) -> np.ndarray:
+    """The robot's pelvis frame (3, 3; columns forward, left, up) on its t-pose, built as the
+    human's is (:func:`pipeline.retarget.targets.pelvis_frames`): left along the hips, up the
+    world's vertical made orthogonal to it (the root stands upright), forward = left x up;
+    whatever axes the robot's root link has."""
+    left = (left_hip - right_hip) / np.linalg.norm(left_hip - right_hip)
+    up = np.array([0.0, 0.0, 1.0]) - left[2] * left
+    up /= np.linalg.norm(up)
+    return np.stack([np.cross(left, up), left, up], axis=-1)
 
 
 def foot_yaw_ranges(robot: RobotModel, kin: Kinematics, q: np.ndarray) -> np.ndarray:

@@ -125,13 +125,15 @@ def _require_mujoco_joints(robot: str, path: Path, names: tuple[str, ...]) -> No
     ``<frame>`` or ``<replicate>``, and every tree of the worldbody but the first, such as a
     dummy body some vendors' models carry), and the robot would then be retargeted without
     joints it is simulated with; configurations map joints by position (:func:`mujoco_qpos`), so the
-    order must agree too. Compared: the count, and the named joints in order (MuJoCo's parse,
-    ``MjSpec``, no compilation; an unnamed joint has no name to compare)."""
+    order must agree too. Compared: the count, and the named joints' order (MuJoCo's parse,
+    ``MjSpec``, no compilation): position by position when every joint is named; an unnamed
+    joint has no name to compare, so with unnamed joints only the named ones' relative order."""
     import mujoco  # here: importing it reads MUJOCO_GL, which the previews stage checks itself first
 
     joints = [j.name for j in mujoco.MjSpec.from_file(str(path)).joints if j.type != mujoco.mjtJoint.mjJNT_FREE]
     named = [name for name in joints if name]
-    if len(joints) == len(names) and [name for name in names if name in set(named)] == named:
+    known = set(named)
+    if len(joints) == len(names) and [name for name in names if name in known] == named:
         return
     only_mujoco, only_pinocchio = sorted(set(named) - set(names)), sorted(set(names) - set(named))
     difference = (f"MuJoCo's alone: {only_mujoco}; Pinocchio's alone: {only_pinocchio}"
