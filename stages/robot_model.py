@@ -34,10 +34,10 @@ def main(cfg: DictConfig) -> None:
     name = require_robot(cfg)
     robot = robot_config(cfg, name)
     mjcf = mjcf_path(robot)
-    xml, assets = model_xml_files(mjcf), model_asset_files(mjcf)
     if robot.model_dir is None:
         raise ValueError(f"robot {name}: give `model_dir`, the folder that holds its MJCF ({mjcf}) and every "
                          f"file it loads (robot_model@{name} depends on it)")
+    xml, assets = model_xml_files(mjcf), model_asset_files(mjcf)
     outside = files_outside(xml + assets, robot.model_dir)
     if outside:
         raise ValueError(f"robot {name}: {len(outside)} file(s) its model loads lie outside its model_dir "

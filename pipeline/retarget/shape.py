@@ -127,13 +127,11 @@ def robot_proportions(robot: RobotModel) -> RobotProportions:
 
 def pelvis_frame(left_hip: np.ndarray, right_hip: np.ndarray) -> np.ndarray:
     """The robot's pelvis frame (3, 3; columns forward, left, up) on its t-pose, built as the
-    human's is (:func:`pipeline.retarget.targets.pelvis_frames`): left along the hips, up the
-    world's vertical made orthogonal to it (the root stands upright), forward = left x up;
-    whatever axes the robot's root link has."""
-    left = (left_hip - right_hip) / np.linalg.norm(left_hip - right_hip)
-    up = np.array([0.0, 0.0, 1.0]) - left[2] * left
-    up /= np.linalg.norm(up)
-    return np.stack([np.cross(left, up), left, up], axis=-1)
+    human's is (:func:`pipeline.retarget.targets.hip_frames`), up towards the world's vertical
+    (the root stands upright): whatever axes the robot's root link has."""
+    from pipeline.retarget.targets import hip_frames
+
+    return hip_frames(left_hip, right_hip, np.array([0.0, 0.0, 1.0]))
 
 
 def foot_yaw_ranges(robot: RobotModel, kin: Kinematics, q: np.ndarray) -> np.ndarray:

@@ -45,14 +45,22 @@ class Targets:
         return self.bones / np.maximum(np.linalg.norm(self.bones, axis=-1, keepdims=True), 1e-9)
 
 
-def pelvis_frames(joints: np.ndarray) -> np.ndarray:
-    """Rotation matrices (T, 3, 3) with columns forward, left, up of the human pelvis."""
-    left = joints[:, J["left_hip"]] - joints[:, J["right_hip"]]
+def hip_frames(left_hip: np.ndarray, right_hip: np.ndarray, upward: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) with columns forward, left, up of a pelvis from its hip
+    points (..., 3): left along the hips, up ``upward`` (..., 3) made orthogonal to it,
+    forward = left x up. The human's and the robot's pelvis frames are both this one."""
+    left = left_hip - right_hip
     left /= np.maximum(np.linalg.norm(left, axis=-1, keepdims=True), 1e-9)
-    up = joints[:, J["spine3"]] - joints[:, J["pelvis"]]
-    up = up - np.sum(up * left, -1, keepdims=True) * left
+    up = upward - np.sum(upward * left, -1, keepdims=True) * left
     up /= np.maximum(np.linalg.norm(up, axis=-1, keepdims=True), 1e-9)
     return np.stack([np.cross(left, up), left, up], axis=-1)
+
+
+def pelvis_frames(joints: np.ndarray) -> np.ndarray:
+    """Rotation matrices (T, 3, 3) with columns forward, left, up of the human pelvis: its
+    :func:`hip_frames`, up towards the spine (``spine3`` from the pelvis)."""
+    return hip_frames(joints[:, J["left_hip"]], joints[:, J["right_hip"]],
+                      joints[:, J["spine3"]] - joints[:, J["pelvis"]])
 
 
 def make_targets(robot: RobotModel, proportions: RobotProportions, joints: np.ndarray,
